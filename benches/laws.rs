@@ -20,6 +20,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
+use sinterdem::reference::{IllustrativePair, SplitMix64, illustrative_pair};
 use sinterdem::{
     Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell, MaxwellScheme,
     Ramp, Sintering, SinteringParams, Step,
@@ -29,26 +30,30 @@ use std::hint::black_box;
 /// Contacts per batch: enough to average over varied inputs, small enough for L1/L2.
 const N: usize = 1024;
 
-/// Sintering temperature of MODEL.md §7, K.
-const TEMPERATURE: f64 = 1673.0;
+/// Sintering temperature of the model's illustrative pair, K.
+fn temperature() -> f64 {
+    illustrative_pair().temperature
+}
 
-#[path = "support/lcg.rs"]
-mod lcg;
-use lcg::Lcg;
-
-/// `N` distinct contacts of MODEL.md §7 particles: radii 8-12 um, density 5900 kg/m^3,
-/// overlaps log-uniform in 1e-9..1e-6 m (all below the equilibrium neck, so the sintering law
+/// `N` distinct contacts of particles like the illustrative pair of `docs/model.md`: radii
+/// 8-12 um, its density (5900 kg/m^3), overlaps log-uniform in 1e-9..1e-6 m (all below the equilibrium neck, so the sintering law
 /// takes its full path), velocities of either sign, 1e-4..1e-2 m/s in magnitude (so the
 /// Kelvin-Voigt clip is active on part of them).
 fn contacts() -> Vec<Kinematics> {
-    let mut rng = Lcg(0x5eed_5eed_5eed_5eed);
-    let mass = |r: f64| 5900.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let mut rng = SplitMix64::new(0x5eed_5eed_5eed_5eed);
+    let mass = |radius: f64| {
+        IllustrativePair {
+            radius,
+            ..illustrative_pair()
+        }
+        .mass()
+    };
     (0..N)
         .map(|_| {
             let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
-            let u = 10f64.powf(rng.range(-9.0, -6.0));
-            let speed = 10f64.powf(rng.range(-4.0, -2.0));
-            let v = if rng.next() < 0.5 { speed } else { -speed };
+            let u = rng.log_uniform(1e-9, 1e-6);
+            let speed = rng.log_uniform(1e-4, 1e-2);
+            let v = if rng.chance(0.5) { speed } else { -speed };
             Kinematics::new(u, v, ri, rj, mass(ri), mass(rj))
         })
         .collect()
@@ -75,7 +80,7 @@ fn maxwell(scheme: MaxwellScheme) -> Maxwell {
     .expect("valid Maxwell parameters")
 }
 
-/// The sintering law with the MODEL.md §7 parameters and its default (exponential) scheme.
+/// The sintering law with the illustrative parameters of `docs/model.md` and its default (exponential) scheme.
 fn sintering() -> Sintering {
     Sintering::new(SinteringParams::default()).expect("valid sintering parameters")
 }
@@ -145,7 +150,7 @@ fn laws(c: &mut Criterion) {
         );
     }
 
-    let sintering_step = Step::new(1e-3, 0.0, TEMPERATURE).expect("valid step");
+    let sintering_step = Step::new(1e-3, 0.0, temperature()).expect("valid step");
     bench_law(c, "sintering", &sintering(), &sintering_step);
     // As a solver calls it: `prepare` once per step caches the Arrhenius D_eff(T).
     let mut prepared = sintering();
@@ -163,7 +168,7 @@ fn laws(c: &mut Criterion) {
         },
     )
     .expect("valid ramp");
-    let blend_step = Step::new(1e-3, 1.0, TEMPERATURE).expect("valid step");
+    let blend_step = Step::new(1e-3, 1.0, temperature()).expect("valid step");
     bench_law(c, "blend/kv-sintering", &blend, &blend_step);
     let mut prepared = blend;
     prepared.prepare(&blend_step);
@@ -194,7 +199,7 @@ fn sintering_parts(c: &mut Criterion) {
     // exp and two divisions: D_eff = prefactor exp(-Q/(R_g T))/T (T varied slightly per contact
     // so it cannot be hoisted).
     part("diffusivity", &|l, k| {
-        l.diffusivity(TEMPERATURE + k.overlap * 1e6)
+        l.diffusivity(temperature() + k.overlap * 1e6)
     });
     // The driving force: a multiply-add once the neck is known.
     part("driving-force", &|l, k| {
@@ -203,7 +208,7 @@ fn sintering_parts(c: &mut Criterion) {
     });
     // sqrt, exp and three divisions: eta = pi a^4 / (8 D_eff).
     part("viscosity", &|l, k| {
-        l.viscosity(l.neck_radius(k), TEMPERATURE + k.overlap * 1e6)
+        l.viscosity(l.neck_radius(k), temperature() + k.overlap * 1e6)
     });
     // The exponential Maxwell update on its own: one division for r, exp and expm1, one
     // division for phi.

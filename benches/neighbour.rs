@@ -21,6 +21,7 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use sinterdem::neighbour::{Domain, VerletList, carry_over};
+use sinterdem::reference::SplitMix64;
 use std::hint::black_box;
 
 /// Sphere diameter of the peer packings, m.
@@ -29,10 +30,6 @@ const D: f64 = 2e-3;
 const SKIN: f64 = 2e-4;
 /// Packing fraction of the peer packings.
 const PHI: f64 = 0.65;
-
-#[path = "support/lcg.rs"]
-mod lcg;
-use lcg::Lcg;
 
 /// A jittered fcc packing of `4 k^3` spheres at packing fraction [`PHI`], optionally in
 /// shuffled order: the domain, positions and radii.
@@ -45,14 +42,14 @@ fn packing(k: usize, shuffled: bool) -> (Domain, Vec<DVec3>, Vec<f64>) {
         DVec3::new(0.5, 0.0, 0.5),
         DVec3::new(0.0, 0.5, 0.5),
     ];
-    let mut rng = Lcg(0x5eed_0000_0000_0001);
+    let mut rng = SplitMix64::new(0x5eed_0000_0000_0001);
     let mut x = Vec::with_capacity(4 * k * k * k);
     for cz in 0..k {
         for cy in 0..k {
             for cx in 0..k {
                 for b in basis {
                     let site = (DVec3::new(cx as f64, cy as f64, cz as f64) + b) * a;
-                    let jitter = DVec3::new(rng.next(), rng.next(), rng.next()) * 2.0 - DVec3::ONE;
+                    let jitter = rng.vector();
                     x.push(site + jitter * (0.04 * D));
                 }
             }
@@ -60,7 +57,7 @@ fn packing(k: usize, shuffled: bool) -> (Domain, Vec<DVec3>, Vec<f64>) {
     }
     if shuffled {
         for i in (1..x.len()).rev() {
-            let j = (rng.next() * (i + 1) as f64) as usize;
+            let j = (rng.uniform() * (i + 1) as f64) as usize;
             x.swap(i, j.min(i));
         }
     }

@@ -35,7 +35,10 @@
 //! ```
 //!
 //! The equations, units and sign conventions are in each law's documentation and in
-//! `docs/model.md`.
+//! `docs/model.md`. [`reference`](mod@reference) holds the exact solutions the laws are tested against (a
+//! Kelvin-Voigt collision, the Maxwell element's relaxation and creep), the model's
+//! illustrative parameter set and [`reference::check_contract`], the conformance suite a new
+//! law runs in its own tests.
 
 pub mod error;
 pub mod geometry;
@@ -44,6 +47,7 @@ pub mod law;
 pub mod material;
 pub mod neighbour;
 pub mod pair;
+pub mod reference;
 pub mod schedule;
 pub mod solver;
 pub mod stability;

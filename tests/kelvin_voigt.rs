@@ -2,15 +2,16 @@
 //! (MODEL.md §2). Each test says which variant it checks: **unclipped** (tension allowed while
 //! `u > 0`, the contact ends when the overlap returns to zero) or **clipped** (no tension, the
 //! default, the contact ends when the force returns to zero). The clipped closed form is
-//! derived in the docs of [`common::KelvinVoigtCollision`].
+//! derived in the docs of [`sinterdem::reference::KelvinVoigtCollision`].
 
 mod common;
 
 use approx::assert_relative_eq;
-use common::{KelvinVoigtCollision, collide, touching_pair};
+use common::{collide, touching_pair};
 use sinterdem::geometry::{Sphere, sphere_sphere};
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
+use sinterdem::reference::KelvinVoigtCollision;
 use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Step};
 
 /// Damping ratios swept by the collision tests.

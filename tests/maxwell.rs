@@ -9,9 +9,9 @@
 mod common;
 
 use approx::assert_relative_eq;
-use common::{
-    MaxwellCreep, MaxwellLoading, MaxwellRelaxation, MaxwellSinusoid, OverlapPath, assert_follows, creep,
-    drive, fit_slope, kin, max_force_error, maxwell, step,
+use common::{assert_follows, creep, drive, kin, max_force_error, maxwell, step};
+use sinterdem::reference::{
+    MaxwellCreep, MaxwellLoading, MaxwellRelaxation, MaxwellSinusoid, MaxwellSolution, convergence_order,
 };
 use sinterdem::{ContactModel, MaxwellScheme, MaxwellState};
 
@@ -134,13 +134,13 @@ const REFINEMENTS: [usize; 8] = [10, 20, 40, 80, 160, 320, 640, 1280];
 /// ln(error) against ln(dt).
 fn measured_order(
     scheme: MaxwellScheme,
-    path: &impl OverlapPath,
+    path: &impl MaxwellSolution,
     start: MaxwellState,
     exact: impl Fn(f64) -> f64,
     taus: usize,
 ) -> f64 {
     let law = maxwell(K, ETA, scheme);
-    let (dts, errors): (Vec<f64>, Vec<f64>) = REFINEMENTS
+    let points: Vec<(f64, f64)> = REFINEMENTS
         .iter()
         .map(|&n| {
             let dt = TAU / n as f64;
@@ -148,9 +148,13 @@ fn measured_order(
             let history = drive(&law, &mut s, path, dt, n * taus);
             (dt, max_force_error(&history, &exact))
         })
-        .unzip();
-    assert!(errors.iter().all(|e| *e > 0.0), "{}: zero error", scheme.name());
-    fit_slope(&dts, &errors)
+        .collect();
+    assert!(
+        points.iter().all(|(_, e)| *e > 0.0),
+        "{}: zero error",
+        scheme.name()
+    );
+    convergence_order(&points)
 }
 
 /// Measured convergence orders, within 0.1 of the nominal ones (issue 2): forward and

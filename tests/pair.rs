@@ -17,17 +17,15 @@
 //! `u_e/(2u)` (1.2e-3 at `a = 0.1 R` for equal spheres under 1 mN). So the tests compare
 //! [`Sample::neck_radius`] (from the total overlap, what the law uses) with the reference.
 
-mod common;
-
 #[allow(dead_code)] // the example's config: these tests use only part of it
 #[path = "../examples/support/sinter_config.rs"]
 mod sinter_config;
 
-use common::fit_slope;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, SinteringRadius, Stiffness};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{DynamicOptions, PairSetup, QuasiStaticOptions, Sample, dynamic, quasi_static};
+use sinterdem::reference::convergence_order;
 use sinterdem::schedule::Schedule;
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering, SinteringParams};
 use std::path::PathBuf;
@@ -437,10 +435,8 @@ fn early_stage_exponents() {
     })
     .expect("quasi-static run");
     // Least-squares slopes in log-log.
-    let n_a = fit_slope(&t, &a);
-    let n_u = fit_slope(&t, &u);
-    let n_uv = fit_slope(&t, &uv);
-    let n_exact = fit_slope(&t, &a_exact);
+    let slope = |y: &[f64]| convergence_order(&t.iter().copied().zip(y.iter().copied()).collect::<Vec<_>>());
+    let (n_a, n_u, n_uv, n_exact) = (slope(&a), slope(&u), slope(&uv), slope(&a_exact));
     println!(
         "early stage over t in [{t1:.3e}, {t2:.3e}] s ({} samples): a ~ t^{n_a:.6} \
          ({:+.3e} relative to 1/6), u - u0 ~ t^{n_u:.6} ({:+.3e} relative to 1/3), \

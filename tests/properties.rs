@@ -1,17 +1,26 @@
-//! Property-based checks of the contact-law contract (the `ContactModel` docs and issue 2).
+//! Property-based checks of the contact-law contract.
 //!
-//! One strategy function per domain type, with physically bounded ranges (radii 1 um to 1 mm,
-//! densities 1000 to 20000 kg/m^3, overlaps up to 10 % of the smaller radius, speeds up to
-//! 1 m/s, stiffnesses 1e2 to 1e9 N/m, temperatures 300 to 2500 K, ...). Every law is checked:
-//! Kelvin-Voigt, Maxwell, sintering and the blend of Kelvin-Voigt into sintering.
+//! The contract every law promises (finite forces, parts that add up, zero force and an
+//! untouched state out of contact, symmetry in the pair, ...) is
+//! [`sinterdem::reference::check_contract`]; each law of the crate runs it here, once with its
+//! documented parameters on many cases and once for every law drawn by proptest from the
+//! strategies below, with physically bounded ranges (radii 1 um to 1 mm, densities 1000 to
+//! 20000 kg/m^3, overlaps up to 10 % of the smaller radius, speeds up to 1 m/s, stiffnesses
+//! 1e2 to 1e9 N/m, temperatures 300 to 2500 K, ...). A new law joins with one test calling
+//! `check_contract`. The properties of one law or of the geometry alone (dissipation over
+//! closed cycles, the Maxwell limits, the growth of the driving force, the pair and wall
+//! kinematics) are checked by their own property tests.
 
 use glam::DVec3;
 use proptest::prelude::*;
 use sinterdem::geometry::{Sphere, sphere_sphere, sphere_wall};
 use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
+use sinterdem::reference::{
+    ContractOptions, SplitMix64, check_contract, check_contract_with, illustrative_pair,
+};
 use sinterdem::{
-    Blend, BlendState, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell,
-    MaxwellParams, MaxwellScheme, MaxwellState, Ramp, Sintering, SinteringParams, Step,
+    Blend, BlendState, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell, MaxwellParams,
+    MaxwellScheme, MaxwellState, Ramp, Sintering, SinteringParams, Step,
 };
 
 // ------------------------------------------------------------------------------------------
@@ -75,25 +84,19 @@ fn wall() -> impl Strategy<Value = (DVec3, DVec3, DVec3)> {
         })
 }
 
-/// Which contacts a kinematics strategy draws.
-#[derive(Debug, Clone, Copy)]
-enum Contact {
-    /// Overlap in (0, 10 %] of the smaller radius, log-uniform from 1e-9 of it.
-    Touching,
-    /// Overlap in [-10 %, 0] of the smaller radius (0 included: not in contact).
-    Apart,
-}
-
-/// Kinematics of two spheres (radius 1 um..1 mm, density 1000..20000 kg/m^3), approaching or
+/// Kinematics of two spheres (radius 1 um..1 mm, density 1000..20000 kg/m^3) in contact
+/// (overlap in (0, 10 %] of the smaller radius, log-uniform from 1e-9 of it), approaching or
 /// separating at up to 1 m/s (0 included).
-fn kinematics(contact: Contact) -> impl Strategy<Value = Kinematics> {
-    let overlap = match contact {
-        Contact::Touching => log_uniform(1e-9, 0.1).boxed(),
-        Contact::Apart => prop_oneof![Just(0.0), -0.1..0.0f64].boxed(),
-    };
-    (sphere(), sphere(), overlap, prop_oneof![Just(0.0), -1.0..1.0f64]).prop_map(|(i, j, u, v)| {
-        Kinematics::new(u * i.radius.min(j.radius), v, i.radius, j.radius, i.mass, j.mass)
-    })
+fn kinematics() -> impl Strategy<Value = Kinematics> {
+    (
+        sphere(),
+        sphere(),
+        log_uniform(1e-9, 0.1),
+        prop_oneof![Just(0.0), -1.0..1.0f64],
+    )
+        .prop_map(|(i, j, u, v)| {
+            Kinematics::new(u * i.radius.min(j.radius), v, i.radius, j.radius, i.mass, j.mass)
+        })
 }
 
 /// A spring: a constant 1e2..1e9 N/m, or Hertz linearised with E = 1e8..5e11 Pa,
@@ -211,15 +214,6 @@ fn maxwell_state() -> impl Strategy<Value = MaxwellState> {
     })
 }
 
-/// A blend state, before or after activation.
-fn blend_state() -> impl Strategy<Value = BlendState<(), MaxwellState>> {
-    (maxwell_state(), any::<bool>()).prop_map(|(second, active)| BlendState {
-        first: (),
-        second,
-        active,
-    })
-}
-
 /// Every law of the crate, built from valid parameters.
 struct Laws {
     kv: KelvinVoigt,
@@ -259,86 +253,115 @@ impl core::fmt::Debug for Laws {
 }
 
 // ------------------------------------------------------------------------------------------
-// Helpers
+// The contract
 // ------------------------------------------------------------------------------------------
 
-/// One evaluation of one law.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Evaluation {
-    law: &'static str,
-    force: ContactForce,
-    /// The law's whole state is what it was before the call (exact comparison).
-    untouched: bool,
-    /// The Maxwell state after the call, for the laws that have one (the blend's second).
-    state: Option<MaxwellState>,
-}
-
-/// Everything a contact is evaluated with but its kinematics: every law, a state for the
-/// Maxwell-type laws and one for the blend, and the step.
-#[derive(Debug)]
-struct Situation {
-    laws: Laws,
-    state: MaxwellState,
-    blend: BlendState<(), MaxwellState>,
-    step: Step,
-}
-
-fn situation() -> impl Strategy<Value = Situation> {
-    (laws(), maxwell_state(), blend_state(), step()).prop_map(|(laws, state, blend, step)| Situation {
-        laws,
-        state,
-        blend,
-        step,
-    })
-}
-
-impl Situation {
-    /// Evaluates every law once at `kin`, each from a copy of its state.
-    fn evaluate_all(&self, kin: &Kinematics) -> [Evaluation; 4] {
-        let (laws, state, blend, step) = (&self.laws, self.state, self.blend, &self.step);
-        let maxwell_like = |law: &'static str, f: &dyn Fn(&mut MaxwellState) -> ContactForce| {
-            let mut s = state;
-            let force = f(&mut s);
-            Evaluation {
-                law,
-                force,
-                untouched: s == state,
-                state: Some(s),
-            }
-        };
-        let mut b = blend;
-        let blended = laws.blend.evaluate(kin, &mut b, step);
-        [
-            Evaluation {
-                law: "kelvin-voigt",
-                force: laws.kv.evaluate(kin, &mut (), step),
-                untouched: true,
-                state: None,
-            },
-            maxwell_like("maxwell", &|s| laws.maxwell.evaluate(kin, s, step)),
-            maxwell_like("sintering", &|s| laws.sintering.evaluate(kin, s, step)),
-            Evaluation {
-                law: "blend",
-                force: blended,
-                untouched: b == blend,
-                state: Some(b.second),
-            },
-        ]
+/// A Maxwell state a run can carry: force within 1 N, viscous displacement within 10 um.
+fn draw_maxwell_state(rng: &mut SplitMix64) -> MaxwellState {
+    MaxwellState {
+        force: rng.range(-1.0, 1.0),
+        viscous_displacement: rng.range(-1e-5, 1e-5),
     }
 }
 
-/// The parts of a force that must be finite (the relaxation time may be infinite).
-fn parts(f: &ContactForce) -> [f64; 8] {
-    [
-        f.total,
-        f.elastic,
-        f.viscous,
-        f.damping,
-        f.driving,
-        f.stiffness,
-        f.damping_coefficient,
-        f.dissipation,
-    ]
+/// A blend state of Kelvin-Voigt into a Maxwell-type law, before or after activation.
+fn draw_blend_state(rng: &mut SplitMix64) -> BlendState<(), MaxwellState> {
+    BlendState {
+        first: (),
+        second: draw_maxwell_state(rng),
+        active: rng.chance(0.5),
+    }
+}
+
+/// The default Kelvin-Voigt law (no tension) and the same without the clip.
+fn kelvin_voigt(no_tension: bool) -> KelvinVoigt {
+    KelvinVoigt::new(KelvinVoigtParams {
+        no_tension,
+        ..KelvinVoigtParams::default()
+    })
+    .expect("valid Kelvin-Voigt")
+}
+
+/// The sintering law of the illustrative pair.
+fn sintering() -> Sintering {
+    illustrative_pair().law().expect("valid sintering")
+}
+
+/// Kelvin-Voigt into sintering, switched half-way through the times the contract draws
+/// (0..1e4 s) over 1e3 s, so that the cases see both laws and the ramp.
+fn blend_law() -> Blend<KelvinVoigt, Sintering> {
+    let ramp = Ramp::Time {
+        start: 5e3,
+        duration: 1e3,
+    };
+    Blend::new(kelvin_voigt(true), sintering(), ramp).expect("valid ramp")
+}
+
+/// Options for the laws of the crate at their documented parameters: 4096 cases each.
+fn many() -> ContractOptions {
+    ContractOptions {
+        cases: 4096,
+        ..ContractOptions::default()
+    }
+}
+
+/// The Kelvin-Voigt default declares no tension and dissipation only.
+fn clipped() -> ContractOptions {
+    ContractOptions {
+        no_tension: true,
+        dissipative: true,
+        ..many()
+    }
+}
+
+/// A Maxwell element of every scheme, tau = 1e-2 s, with an elastic-rate dashpot.
+fn maxwell_law(scheme: MaxwellScheme) -> Maxwell {
+    Maxwell::new(MaxwellParams {
+        stiffness: Stiffness::Constant(1e4),
+        viscosity: 1e2,
+        scheme,
+        elastic_damping: Damping::Ratio(0.1),
+    })
+    .expect("valid Maxwell")
+}
+
+#[test]
+fn kelvin_voigt_contract() {
+    check_contract(&kelvin_voigt(true), &clipped()).unwrap();
+}
+
+#[test]
+fn kelvin_voigt_unclipped_contract() {
+    check_contract(
+        &kelvin_voigt(false),
+        &ContractOptions {
+            no_tension: false,
+            ..clipped()
+        },
+    )
+    .unwrap();
+}
+
+#[test]
+fn maxwell_contract() {
+    for scheme in MaxwellScheme::ALL {
+        check_contract_with(&maxwell_law(scheme), &many(), draw_maxwell_state).unwrap();
+    }
+}
+
+#[test]
+fn sintering_contract() {
+    check_contract_with(&sintering(), &many(), draw_maxwell_state).unwrap();
+}
+
+#[test]
+fn blend_contract() {
+    check_contract_with(&blend_law(), &many(), draw_blend_state).unwrap();
+}
+
+/// A check of the contract as a proptest failure (with the case, inputs and values).
+fn verdict(result: Result<(), sinterdem::reference::ContractViolation>) -> Result<(), TestCaseError> {
+    result.map_err(|e| TestCaseError::fail(e.to_string()))
 }
 
 // ------------------------------------------------------------------------------------------
@@ -348,30 +371,60 @@ fn parts(f: &ContactForce) -> [f64; 8] {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
+    /// Every law drawn from the strategies (each Kelvin-Voigt, Maxwell, sintering and blend
+    /// parameter over its range) meets the contract on 8 cases of its own seed, from drawn
+    /// Maxwell and blend states.
+    #[test]
+    fn drawn_laws_meet_the_contract(laws in laws(), seed in any::<u64>()) {
+        let options = ContractOptions { cases: 8, seed, ..ContractOptions::default() };
+        let kv = ContractOptions {
+            no_tension: laws.kv.params().no_tension,
+            dissipative: true,
+            ..options.clone()
+        };
+        verdict(check_contract(&laws.kv, &kv))?;
+        verdict(check_contract_with(&laws.maxwell, &options, draw_maxwell_state))?;
+        verdict(check_contract_with(&laws.sintering, &options, draw_maxwell_state))?;
+        verdict(check_contract_with(&laws.blend, &options, draw_blend_state))?;
+    }
+
     /// Swapping i and j: `sphere_sphere` gives the same kinematics (exact: the computation is
-    /// symmetric in the two spheres) and the opposite normal (exact); every law, from the same
-    /// state, gives the same force and state (exact), so the force the caller applies to each
-    /// particle is the same whichever order the pair comes in (glam abs_diff_eq, 1e-15 of
-    /// |F|), and the two are equal and opposite (sum within 1e-15 of |F|).
+    /// symmetric in the two spheres) and the opposite normal (exact). A law sees the pair only
+    /// through its kinematics (the contract's "symmetric in the pair"), so every drawn law,
+    /// from the same drawn state, gives the same force and state in both orders (exact), and
+    /// the forces the caller applies to each particle are the same whichever order the pair
+    /// comes in (glam abs_diff_eq, 1e-15 of |F|) and equal and opposite (sum within 1e-15
+    /// of |F|).
     #[test]
     fn swapping_the_pair_changes_nothing(
         (i, j) in sphere_pair(),
-        at in situation(),
+        laws in laws(),
+        state in maxwell_state(),
+        step in step(),
     ) {
         let (gij, gji) = (sphere_sphere(&i, &j), sphere_sphere(&j, &i));
         prop_assert_eq!(gij.kinematics, gji.kinematics);
         prop_assert_eq!(gij.normal, -gji.normal);
-        let ij = at.evaluate_all(&gij.kinematics);
-        let ji = at.evaluate_all(&gji.kinematics);
+        let blend = BlendState { first: (), second: state, active: true };
+        let forces = |kin: &Kinematics| {
+            let (mut m, mut s, mut b) = (state, state, blend);
+            [
+                (laws.kv.evaluate(kin, &mut (), &step), state),
+                (laws.maxwell.evaluate(kin, &mut m, &step), m),
+                (laws.sintering.evaluate(kin, &mut s, &step), s),
+                (laws.blend.evaluate(kin, &mut b, &step), b.second),
+            ]
+        };
+        let (ij, ji) = (forces(&gij.kinematics), forces(&gji.kinematics));
         prop_assert_eq!(ij, ji);
-        for (a, b) in ij.iter().zip(&ji) {
-            let (fa, fb) = (a.force.total, b.force.total);
+        for ((a, _), (b, _)) in ij.iter().zip(&ji) {
+            let (fa, fb) = (a.total, b.total);
             let tol = 1e-15 * fa.abs();
             // Ordering (i, j): +F n_ij on j, -F n_ij on i. Ordering (j, i): +F n_ji on i, -F n_ji on j.
             let (on_j, on_i) = (fa * gij.normal, -fa * gij.normal);
-            prop_assert!(on_j.abs_diff_eq(-fb * gji.normal, tol), "{}", a.law);
-            prop_assert!(on_i.abs_diff_eq(fb * gji.normal, tol), "{}", a.law);
-            prop_assert!((on_i + on_j).abs_diff_eq(DVec3::ZERO, tol), "{}", a.law);
+            prop_assert!(on_j.abs_diff_eq(-fb * gji.normal, tol));
+            prop_assert!(on_i.abs_diff_eq(fb * gji.normal, tol));
+            prop_assert!((on_i + on_j).abs_diff_eq(DVec3::ZERO, tol));
         }
     }
 
@@ -402,51 +455,6 @@ proptest! {
         prop_assert!((g.kinematics.normal_velocity - v).abs() <= 1e-15 * (s.velocity - w).length());
     }
 
-    /// Out of contact (u <= 0) every law returns exactly `ContactForce::ZERO` and leaves its
-    /// state untouched (exact).
-    #[test]
-    fn no_force_and_untouched_state_out_of_contact(
-        kin in kinematics(Contact::Apart),
-        at in situation(),
-    ) {
-        for e in at.evaluate_all(&kin) {
-            prop_assert_eq!(e.force, ContactForce::ZERO, "{}", e.law);
-            prop_assert!(e.untouched, "{}: state changed", e.law);
-        }
-    }
-
-    /// Every law returns finite forces (all parts but the relaxation time, which is > 0 and
-    /// may be infinite) and keeps a finite state, for every valid input in contact.
-    #[test]
-    fn forces_are_finite(
-        kin in kinematics(Contact::Touching),
-        at in situation(),
-    ) {
-        for e in at.evaluate_all(&kin) {
-            let f = e.force;
-            prop_assert!(parts(&f).iter().all(|x| x.is_finite()), "{}: {:?}", e.law, f);
-            prop_assert!(f.relaxation_time > 0.0, "{}: {:?}", e.law, f);
-            if let Some(s) = e.state {
-                prop_assert!(s.force.is_finite() && s.viscous_displacement.is_finite(), "{}: {:?}", e.law, s);
-            }
-        }
-    }
-
-    /// The parts add up: total = elastic + viscous + damping - driving, to 1e-12 of the sum
-    /// of their magnitudes, for every law in contact.
-    #[test]
-    fn parts_add_up(
-        kin in kinematics(Contact::Touching),
-        at in situation(),
-    ) {
-        for e in at.evaluate_all(&kin) {
-            let f = e.force;
-            let sum = f.elastic + f.viscous + f.damping - f.driving;
-            let scale = f.elastic.abs() + f.viscous.abs() + f.damping.abs() + f.driving.abs();
-            prop_assert!((f.total - sum).abs() <= 1e-12 * scale, "{}: {:?}", e.law, f);
-        }
-    }
-
     /// Kelvin-Voigt dissipates: the work `W = ∮ F du` done on the contact over a closed path of
     /// the overlap is >= 0, clipped or not, in and out of contact.
     ///
@@ -462,7 +470,7 @@ proptest! {
     #[test]
     fn kelvin_voigt_dissipates_over_closed_cycles(
         params in kelvin_voigt_params(),
-        kin in kinematics(Contact::Touching),
+        kin in kinematics(),
         nodes in prop::collection::vec((-0.3..1.0f64, log_uniform(1e-7, 1e-1)), 2..8),
     ) {
         let law = KelvinVoigt::new(params).expect("valid Kelvin-Voigt");
@@ -508,7 +516,7 @@ proptest! {
     ///   L-stable schemes, backward Euler and exponential (1e-9 of |F_0| + eta max|v|).
     #[test]
     fn maxwell_limits(
-        kin in kinematics(Contact::Touching),
+        kin in kinematics(),
         k in log_uniform(1e2, 1e9),
         eta in log_uniform(1e-3, 1e9),
         scheme in scheme(),
@@ -555,7 +563,7 @@ proptest! {
     #[test]
     fn driving_force_grows_with_the_neck(
         params in sintering_params(),
-        kin in kinematics(Contact::Touching),
+        kin in kinematics(),
         x1 in 1e-6..0.9f64,
         t in 0.01..1.0f64,
         step in step(),

@@ -3,16 +3,53 @@
 //! radius and neck law, the time scaling, and the parameter errors.
 //!
 //! Reference numbers are computed here from the formulas of MODEL.md with literal constants
-//! ([`common::section7`]), not through the crate, and some are also given as literal numbers
-//! (evaluated beforehand with Python's `math`).
-
-mod common;
+//! ([`section7`]), not through the crate, and some are also given as literal numbers
+//! (evaluated beforehand with Python's `math`). The crate's own copy of the set,
+//! [`sinterdem::reference::illustrative_pair`], is checked against them.
 
 use approx::assert_relative_eq;
-use common::section7::{self, RADIUS, TEMPERATURE};
 use core::f64::consts::PI;
+use section7::{RADIUS, TEMPERATURE};
 use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
+use sinterdem::reference::illustrative_pair;
 use sinterdem::{ContactModel, Kinematics, MaxwellScheme, MaxwellState, Sintering, SinteringParams, Step};
+
+/// The illustrative parameter set of MODEL.md §7, as literal constants: what the crate's
+/// defaults and [`illustrative_pair`] must equal.
+mod section7 {
+    /// Particle radius R, m.
+    pub const RADIUS: f64 = 10e-6;
+    /// Density rho, kg/m^3.
+    pub const DENSITY: f64 = 5900.0;
+    /// Temperature T, K.
+    pub const TEMPERATURE: f64 = 1673.0;
+    /// Surface energy gamma_s, J/m^2.
+    pub const SURFACE_ENERGY: f64 = 2.0;
+    /// Dihedral angle psi, degrees.
+    pub const DIHEDRAL_ANGLE: f64 = 150.0;
+    /// delta_b D_0b, m^3/s.
+    pub const BOUNDARY_DIFFUSION: f64 = 1e-14;
+    /// Activation energy Q, J/mol.
+    pub const ACTIVATION_ENERGY: f64 = 200e3;
+    /// Atomic volume Omega, m^3.
+    pub const ATOMIC_VOLUME: f64 = 1.2e-29;
+    /// Boltzmann constant k_B, J/K (exact SI value).
+    pub const BOLTZMANN: f64 = 1.380649e-23;
+    /// Molar gas constant R_g, J/(mol K).
+    pub const GAS_CONSTANT: f64 = 8.314462618;
+
+    /// Particle mass `rho 4/3 pi R^3`, kg.
+    #[must_use]
+    pub fn mass() -> f64 {
+        DENSITY * 4.0 / 3.0 * core::f64::consts::PI * RADIUS.powi(3)
+    }
+
+    /// `D_eff = delta_b D_0b Omega exp(-Q/(R_g T))/(k_B T)` in m^5/(N s), from the constants.
+    #[must_use]
+    pub fn diffusivity(t: f64) -> f64 {
+        BOUNDARY_DIFFUSION * ATOMIC_VOLUME * (-ACTIVATION_ENERGY / (GAS_CONSTANT * t)).exp() / (BOLTZMANN * t)
+    }
+}
 
 /// Spring k_n of the law, N/m (the default of [`SinteringParams`]).
 const K: f64 = 1e4;
@@ -62,6 +99,26 @@ fn step(dt: f64) -> Step {
 #[test]
 fn default_parameters_are_section7() {
     assert_eq!(SinteringParams::default(), section7_params());
+}
+
+/// The crate's illustrative pair is the §7 pair: radius, density, temperature and parameters
+/// exact, mass to 1 ulp, its kinematics those of two equal §7 particles (exact).
+#[test]
+fn illustrative_pair_is_section7() {
+    let p = illustrative_pair();
+    assert_eq!(
+        (p.radius, p.density, p.temperature),
+        (RADIUS, section7::DENSITY, TEMPERATURE)
+    );
+    assert_eq!(p.params, section7_params());
+    assert_relative_eq!(p.mass(), section7::mass(), max_relative = 2.3e-16);
+    let k = p.kinematics(1e-8, 1e-9);
+    assert_eq!(
+        (k.overlap, k.normal_velocity, k.effective_radius),
+        (1e-8, 1e-9, 0.5 * RADIUS)
+    );
+    assert_eq!(p.step(1e-3, 2.0).expect("valid step").temperature(), TEMPERATURE);
+    assert_eq!(p.law().expect("valid law").params(), &section7_params());
 }
 
 /// D_eff at 1673 K: the formula with literal constants (1e-14 relative), the Python value

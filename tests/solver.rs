@@ -17,11 +17,12 @@
 #[path = "common/lattice.rs"]
 mod lattice;
 use glam::DVec3;
-use lattice::{Rng, simple_cubic};
+use lattice::simple_cubic;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::pair::{DynamicOptions, PairSetup, Sample, dynamic};
+use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{
@@ -76,7 +77,7 @@ fn face_centred(cells: [usize; 3], a: f64, z0: f64, jitter: f64, seed: u64) -> V
         DVec3::new(0.75, 0.25, 0.5),
         DVec3::new(0.25, 0.75, 0.5),
     ];
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut x = Vec::with_capacity(4 * cells[0] * cells[1] * cells[2]);
     for k in 0..cells[2] {
         for j in 0..cells[1] {
@@ -470,7 +471,7 @@ fn results_do_not_depend_on_the_thread_count() {
     let n = [17, 17, 17];
     let spacing = 0.995 * 2.0 * r;
     let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64::new(5);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
     let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();

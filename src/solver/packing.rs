@@ -72,6 +72,7 @@
 use super::{Particles, Wall, WallMotion};
 use crate::error::ParameterError;
 use crate::neighbour::{Domain, NeighbourError, VerletList, max_cutoff};
+use crate::reference::SplitMix64;
 use core::f64::consts::PI;
 use glam::DVec3;
 use thiserror::Error;
@@ -618,7 +619,7 @@ fn max_overlap(domain: &Domain, list: &VerletList, x: &[DVec3], radii: &[f64], p
     worst
 }
 
-/// xoshiro256** (Blackman and Vigna), seeded through SplitMix64: small, fast and the same on
+/// xoshiro256** (Blackman and Vigna), seeded through [`SplitMix64`]: small, fast and the same on
 /// every platform.
 #[derive(Debug, Clone)]
 struct Rng {
@@ -627,16 +628,9 @@ struct Rng {
 
 impl Rng {
     fn new(seed: u64) -> Self {
-        let mut z = seed;
-        let mut next = || {
-            z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            x ^ (x >> 31)
-        };
+        let mut seeder = SplitMix64::new(seed);
         Self {
-            s: [next(), next(), next(), next()],
+            s: [(); 4].map(|()| seeder.next_u64()),
         }
     }
 
@@ -680,13 +674,7 @@ mod tests {
 
     #[test]
     fn xoshiro_reference_values() {
-        // SplitMix64 from seed 0 gives the well-known first output 0xe220a8397b1dcdaf.
-        let mut z = 0u64;
-        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut x = z;
-        x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        assert_eq!(x ^ (x >> 31), 0xe220_a839_7b1d_cdaf);
+        // Seeded through SplitMix64, whose first output from seed 0 is 0xe220a8397b1dcdaf.
         let rng = Rng::new(0);
         assert_eq!(rng.s[0], 0xe220_a839_7b1d_cdaf);
         let mut a = Rng::new(7);
