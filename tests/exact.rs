@@ -7,6 +7,7 @@ use sinterdem::material::{NeckLaw, SinteringRadius};
 use sinterdem::pair::exact::{
     ExactNeck, SERIES_SWITCH, reduced_time, reduced_time_closed, reduced_time_series,
 };
+use sinterdem::reference::convergence_order;
 use sinterdem::schedule::{Schedule, ScheduleSpec};
 use sinterdem::{Kinematics, Sintering, SinteringParams};
 
@@ -26,15 +27,6 @@ fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
         })
         .sum();
     (f(a) + f(b) + inner) * h / 3.0
-}
-
-/// Least-squares slope of `ys` against `xs`.
-fn slope(xs: &[f64], ys: &[f64]) -> f64 {
-    let n = xs.len() as f64;
-    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
-    let sxy: f64 = xs.iter().zip(ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
 }
 
 fn law() -> Sintering {
@@ -214,16 +206,10 @@ fn early_stage_exponents_are_one_sixth_and_one_third_within_1_percent() {
         let exact = ExactNeck::new(&law, &contact(r, r, 0.0), load).unwrap();
         // t from 1 ns to 1 ms: six decades, a/R from ~2e-3 to ~2e-2 (free)
         let times: Vec<f64> = (0..=60).map(|i| 1e-9 * 10f64.powf(f64::from(i) / 10.0)).collect();
-        let ln_t: Vec<f64> = times.iter().map(|t| t.ln()).collect();
-        let ln_a: Vec<f64> = times
-            .iter()
-            .map(|&t| exact.neck_at(t, &temperature).ln())
-            .collect();
-        let ln_u: Vec<f64> = times
-            .iter()
-            .map(|&t| exact.overlap_at(t, &temperature).ln())
-            .collect();
-        let (n_a, n_u) = (slope(&ln_t, &ln_a), slope(&ln_t, &ln_u));
+        let order =
+            |f: &dyn Fn(f64) -> f64| convergence_order(&times.iter().map(|&t| (t, f(t))).collect::<Vec<_>>());
+        let n_a = order(&|t| exact.neck_at(t, &temperature));
+        let n_u = order(&|t| exact.overlap_at(t, &temperature));
         assert!(rel(n_a, 1.0 / 6.0) < 0.01, "load {load}: a ~ t^{n_a}");
         assert!(rel(n_u, 1.0 / 3.0) < 0.01, "load {load}: u ~ t^{n_u}");
         // The prefactor: the exact neck tends to (24 kappa C theta)^(1/6), error ~ x/7.

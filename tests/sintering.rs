@@ -11,7 +11,7 @@ use approx::assert_relative_eq;
 use core::f64::consts::PI;
 use section7::{RADIUS, TEMPERATURE};
 use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
-use sinterdem::reference::illustrative_pair;
+use sinterdem::reference::{illustrative_pair, least_squares_slope};
 use sinterdem::{ContactModel, Kinematics, MaxwellScheme, MaxwellState, Sintering, SinteringParams, Step};
 
 /// The illustrative parameter set of MODEL.md §7, as literal constants: what the crate's
@@ -243,13 +243,15 @@ fn arrhenius_slope() {
             ..section7_params()
         });
         let temps: Vec<f64> = (0..=10).map(|i| 1000.0 + 100.0 * f64::from(i)).collect();
-        let x: Vec<f64> = temps.iter().map(|t| 1.0 / t).collect();
-        let y: Vec<f64> = temps.iter().map(|&t| (law.diffusivity(t) * t).ln()).collect();
-        let n = x.len() as f64;
-        let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-        let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
-        let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-        assert_relative_eq!(sxy / sxx, -q / 8.314462618, max_relative = 1e-9);
+        let points: Vec<(f64, f64)> = temps
+            .iter()
+            .map(|&t| (1.0 / t, (law.diffusivity(t) * t).ln()))
+            .collect();
+        assert_relative_eq!(
+            least_squares_slope(&points),
+            -q / 8.314462618,
+            max_relative = 1e-9
+        );
     }
     let flat = law(SinteringParams {
         activation_energy: 0.0,

@@ -18,7 +18,8 @@
 //! - [`check_contract`]: every property the [`ContactModel`](crate::ContactModel) documentation
 //!   promises, checked on many deterministic, physically bounded cases;
 //! - the helpers those need: [`SplitMix64`], a small deterministic generator, and
-//!   [`convergence_order`], the least-squares order of a convergence study.
+//!   [`convergence_order`], the least-squares order of a convergence study (on
+//!   [`least_squares_slope`]).
 //!
 //! Forces are compression-positive and overlaps positive in contact, as everywhere in the
 //! crate; all quantities are in SI units.
@@ -32,7 +33,7 @@ pub mod rng;
 
 pub use collision::KelvinVoigtCollision;
 pub use contract::{ContractOptions, ContractViolation, check_contract, check_contract_with};
-pub use convergence::convergence_order;
+pub use convergence::{convergence_order, least_squares_slope};
 pub use illustrative::{IllustrativePair, illustrative_pair};
 pub use maxwell::{MaxwellCreep, MaxwellLoading, MaxwellRelaxation, MaxwellSinusoid, MaxwellSolution};
 pub use rng::SplitMix64;
