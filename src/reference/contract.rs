@@ -148,18 +148,21 @@ pub fn check_contract_with<L: ContactModel>(
                 normal_velocity: velocity(&mut rng),
                 ..c.kin
             };
-            let step = |dt: f64| Step::new(dt, c.step.time() - n as f64 * c.step.dt(), c.step.temperature());
-            let trial = law.evaluate(&kin, &mut { state }, &c.step);
+            let time = c.step.time() - n as f64 * c.step.dt();
+            let step = |dt: f64| {
+                Step::new(dt, time, c.step.temperature()).map_err(|e| fail("options", e.to_string()))
+            };
+            let full = step(c.step.dt())?;
+            let trial = law.evaluate(&kin, &mut { state }, &full);
             let limit = law.state_step_limit(&trial);
             if !is_positive(limit) {
                 let values = format!("state step limit {limit:e} for {trial:?}");
                 return Err(fail(
                     "positive critical step",
-                    inputs(&kin, &c.step, &state, values),
+                    inputs(&kin, &full, &state, values),
                 ));
             }
-            let dt = c.step.dt().min(0.9 * limit);
-            let step = step(dt).map_err(|e| fail("options", e.to_string()))?;
+            let step = step(c.step.dt().min(0.9 * limit))?;
             let before = state;
             let f = law.evaluate(&kin, &mut state, &step);
             check_evaluation(law, options, &kin, &f, &state)
