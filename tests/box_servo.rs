@@ -35,23 +35,7 @@ fn periodic_simple_cubic(n: usize, spacing: f64, jitter: f64, seed: u64) -> (Vec
 /// A face-centred-cubic lattice of `n^3` conventional cells of edge `a` (m), jittered by up
 /// to `jitter` (m), in its periodic box.
 fn face_centred(n: usize, a: f64, jitter: f64, seed: u64) -> (Vec<DVec3>, Domain) {
-    let basis = [
-        DVec3::new(0.25, 0.25, 0.25),
-        DVec3::new(0.75, 0.75, 0.25),
-        DVec3::new(0.75, 0.25, 0.75),
-        DVec3::new(0.25, 0.75, 0.75),
-    ];
-    let mut rng = SplitMix64::new(seed);
-    let mut x = Vec::new();
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                for b in basis {
-                    x.push((DVec3::new(i as f64, j as f64, k as f64) + b) * a + rng.vector() * jitter);
-                }
-            }
-        }
-    }
+    let x = lattice::face_centred([n; 3], a, 0.25 * a, jitter, seed);
     let domain = Domain::periodic_box(DVec3::ZERO, DVec3::splat(n as f64 * a)).unwrap();
     (x, domain)
 }

@@ -17,7 +17,7 @@
 #[path = "common/lattice.rs"]
 mod lattice;
 use glam::DVec3;
-use lattice::simple_cubic;
+use lattice::{face_centred, simple_cubic};
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
@@ -65,31 +65,6 @@ fn params(integrator: Integrator, dt: f64, skin: f64) -> SolverParams {
 /// it.
 fn sphere_mass(r: f64, rho: f64) -> f64 {
     rho * 4.0 / 3.0 * PI * r * r * r
-}
-
-/// A face-centred cubic lattice of `cells` conventional cells of edge `a` (m), the lowest
-/// layer at height `z0` (m), every site moved by up to `jitter` (m) per axis. Layers are
-/// `a/2` apart along z; nearest neighbours `a/sqrt(2)` apart.
-fn face_centred(cells: [usize; 3], a: f64, z0: f64, jitter: f64, seed: u64) -> Vec<DVec3> {
-    let basis = [
-        DVec3::new(0.25, 0.25, 0.0),
-        DVec3::new(0.75, 0.75, 0.0),
-        DVec3::new(0.75, 0.25, 0.5),
-        DVec3::new(0.25, 0.75, 0.5),
-    ];
-    let mut rng = SplitMix64::new(seed);
-    let mut x = Vec::with_capacity(4 * cells[0] * cells[1] * cells[2]);
-    for k in 0..cells[2] {
-        for j in 0..cells[1] {
-            for i in 0..cells[0] {
-                for b in basis {
-                    let site = (DVec3::new(i as f64, j as f64, k as f64) + b) * a + DVec3::Z * z0;
-                    x.push(site + rng.vector() * jitter);
-                }
-            }
-        }
-    }
-    x
 }
 
 /// Spheres of radius `r` (m) and density `rho` (kg/m^3) times `scaling`, at rest at `x`.
