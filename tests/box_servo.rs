@@ -8,7 +8,6 @@ use glam::DVec3;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
-use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::{BoxServo, Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams, Sintering, SinteringParams};
@@ -262,7 +261,7 @@ fn sintering_box_shrinks_and_densifies_monotonically() {
 fn box_servo_results_do_not_depend_on_the_thread_count() {
     let r = 1e-3;
     let (x, domain) = periodic_simple_cubic(17, 0.995 * 2.0 * r, 0.01 * r, 11);
-    let mut rng = SplitMix64::new(5);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let particles = Particles::new(x.clone(), v, vec![r; x.len()], 2500.0, 1.0).unwrap();
     let run = |threads: usize| {
