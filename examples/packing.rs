@@ -94,7 +94,7 @@ fn run(args: &Args) -> Result<String, Box<dyn std::error::Error + Send + Sync>> 
         time_step: TimeStep::Fixed(1.0e-6),
         skin: 2.0e-4,
         gravity: DVec3::ZERO,
-        temperature: Schedule::constant(293.0)?,
+        temperature: Schedule::temperature(293.0)?,
         box_control: None,
     };
     let domain = Domain::periodic_box(data.lo, data.hi)?;

@@ -39,7 +39,7 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{self, DynamicOptions, PairError, PairSetup, QuasiStaticOptions, Sample, Summary};
-use sinterdem::schedule::Schedule;
+use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::stability::{oscillator_critical_step, rate_spring_critical_step};
 use sinterdem::{
     ContactModel, Kinematics, Maxwell, MaxwellScheme, MaxwellState, Sintering, SinteringParams, Step,
@@ -594,7 +594,7 @@ fn sintering_study(options: &Options) -> Result<(), Box<dyn std::error::Error>> 
         density: 5900.0,
         initial_overlap: u0,
         temperature: temperature.clone(),
-        external_force: Schedule::constant(0.0)?,
+        external_force: Schedule::new("external_force", 0.0, Sign::NonNegative)?,
     };
     let end = 1.2 * t_ref;
     let target = NECK_TARGET * r;
@@ -640,6 +640,7 @@ fn sintering_study(options: &Options) -> Result<(), Box<dyn std::error::Error>> 
                 time_step: Some(dt),
                 safety_factor: 0.5,
                 mass_scaling: scaling,
+                ..DynamicOptions::default()
             };
             let (summary, err, wall) = neck_run(reps, target, t_ref, |obs| {
                 pair::dynamic(&setup, &law, &opts, end, obs)

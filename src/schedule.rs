@@ -35,8 +35,8 @@ use crate::law::Sintering;
 ///
 /// With serde it is untagged: a number is a constant, a list of `[time, value]` pairs is a
 /// table (`temperature = 1573.0` or `temperature = [[0.0, 1273.0], [1800.0, 1573.0]]` in TOML).
-/// It becomes usable through [`Schedule::new`] (or [`Schedule::positive`],
-/// [`Schedule::non_negative`], [`Schedule::temperature`]), which validates it.
+/// It becomes usable through [`Schedule::new`] (or [`Schedule::temperature`]), which
+/// validates it.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(untagged))]
@@ -69,17 +69,18 @@ impl From<&[(f64, f64)]> for ScheduleSpec {
 /// A validated history `value(t)`: a constant, or piecewise linear in time `t` (s) between
 /// table points and constant outside them.
 ///
-/// Built by [`Schedule::new`] and its variants from a [`ScheduleSpec`] (or anything that
-/// converts into one: an `f64`, a `Vec<(f64, f64)>`). With serde, a `Schedule` reads and writes
-/// as its [`ScheduleSpec`] and is validated on reading (finite values, parameter name
-/// `"schedule"`); a configuration that wants the key name and a sign check in its errors reads
-/// a [`ScheduleSpec`] and validates it itself.
+/// Built by [`Schedule::new`] (the parameter name for errors and a [`Sign`]) or
+/// [`Schedule::temperature`] from a [`ScheduleSpec`] (or anything that converts into one: an
+/// `f64` for a constant, a `Vec<(f64, f64)>` for a table). With serde, a `Schedule` reads and
+/// writes as its [`ScheduleSpec`] and is validated on reading (finite values, parameter name
+/// `"schedule"`, the [`TryFrom`] conversion); a configuration that wants the key name and a
+/// sign check in its errors reads a [`ScheduleSpec`] and validates it itself.
 ///
 /// ```
-/// use sinterdem::schedule::Schedule;
-/// let load = Schedule::non_negative("external_force", vec![(0.0, 0.0), (10.0, 1e-3)])?;
+/// use sinterdem::schedule::{Schedule, Sign};
+/// let load = Schedule::new("external_force", vec![(0.0, 0.0), (10.0, 1e-3)], Sign::NonNegative)?;
 /// assert_eq!(load.value(5.0), 5e-4); // N
-/// let err = Schedule::new("external_force", vec![(0.0, 0.0), (0.0, 1e-3)]).unwrap_err();
+/// let err = Schedule::new("external_force", vec![(0.0, 0.0), (0.0, 1e-3)], Sign::Any).unwrap_err();
 /// assert_eq!(err.parameter, "external_force"); // times must increase strictly
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
@@ -90,11 +91,14 @@ pub struct Schedule {
     spec: ScheduleSpec,
 }
 
-/// Which values a schedule accepts.
-#[derive(Clone, Copy)]
-enum Sign {
+/// Which values a [`Schedule`] accepts at its points (every value must be finite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Sign {
+    /// Any finite value (a stress of either sign, an offset).
     Any,
+    /// Values `>= 0` (a compressive load in N, a target stress that never pulls).
     NonNegative,
+    /// Values `> 0` (a temperature in K, a positive scale).
     Positive,
 }
 
@@ -124,80 +128,44 @@ const GAUSS_LEGENDRE_20: [(f64, f64); 10] = [
 
 impl Schedule {
     /// Validates `spec` into a schedule: at least one point, finite times strictly increasing
-    /// (s), finite values.
+    /// (s), and values of the given [`Sign`] at every point. A linear interpolation keeps the
+    /// sign of its points, so `value(t)` has it for every `t` too.
     ///
     /// # Errors
-    /// A [`ParameterError`] naming `parameter` (the config key, e.g. `"temperature"`), with the
-    /// offending time or value (or `0`, the number of points, for an empty table).
+    /// A [`ParameterError`] naming `parameter` (the config key, e.g. `"external_force"`), with
+    /// the offending time or value (or `0`, the number of points, for an empty table).
     ///
     /// ```
-    /// use sinterdem::schedule::Schedule;
-    /// assert!(Schedule::new("external_force", 2.0e-3).is_ok());
-    /// assert!(Schedule::new("external_force", f64::NAN).is_err());
-    /// assert!(Schedule::new("external_force", Vec::<(f64, f64)>::new()).is_err());
+    /// use sinterdem::schedule::{Schedule, Sign};
+    /// assert!(Schedule::new("stress", -2.0e6, Sign::Any).is_ok());
+    /// assert!(Schedule::new("external_force", 2.0e-3, Sign::NonNegative).is_ok());
+    /// assert!(Schedule::new("external_force", -1.0, Sign::NonNegative).is_err());
+    /// assert!(Schedule::new("external_force", f64::NAN, Sign::Any).is_err());
+    /// assert!(Schedule::new("external_force", Vec::<(f64, f64)>::new(), Sign::Any).is_err());
     /// ```
-    pub fn new(parameter: &'static str, spec: impl Into<ScheduleSpec>) -> Result<Self, ParameterError> {
-        Self::validated(parameter, spec.into(), Sign::Any)
-    }
-
-    /// As [`Schedule::new`], and every value must be `> 0` (a temperature in K, a positive
-    /// scale). A linear interpolation of positive values is positive, so `value(t) > 0` for
-    /// every `t`.
-    ///
-    /// # Errors
-    /// A [`ParameterError`] naming `parameter`, as for [`Schedule::new`].
-    pub fn positive(parameter: &'static str, spec: impl Into<ScheduleSpec>) -> Result<Self, ParameterError> {
-        Self::validated(parameter, spec.into(), Sign::Positive)
-    }
-
-    /// As [`Schedule::new`], and every value must be `>= 0` (a compressive load in N).
-    ///
-    /// # Errors
-    /// A [`ParameterError`] naming `parameter`, as for [`Schedule::new`].
-    pub fn non_negative(
+    pub fn new(
         parameter: &'static str,
         spec: impl Into<ScheduleSpec>,
+        sign: Sign,
     ) -> Result<Self, ParameterError> {
-        Self::validated(parameter, spec.into(), Sign::NonNegative)
+        Self::validated(parameter, spec.into(), sign)
     }
 
-    /// A constant `value`: [`Schedule::new`] with the parameter name `"schedule"`.
-    ///
-    /// # Errors
-    /// A [`ParameterError`] for a value that is not finite.
-    ///
-    /// ```
-    /// use sinterdem::schedule::Schedule;
-    /// assert_eq!(Schedule::constant(1673.0)?.value(1e3), 1673.0);
-    /// # Ok::<(), sinterdem::ParameterError>(())
-    /// ```
-    pub fn constant(value: f64) -> Result<Self, ParameterError> {
-        Self::new("schedule", value)
-    }
-
-    /// A table of `(time s, value)` points: [`Schedule::new`] with the parameter name
-    /// `"schedule"`.
-    ///
-    /// # Errors
-    /// A [`ParameterError`] as for [`Schedule::new`].
-    pub fn table(points: Vec<(f64, f64)>) -> Result<Self, ParameterError> {
-        Self::new("schedule", points)
-    }
-
-    /// A temperature history in K: [`Schedule::positive`] with the parameter name
-    /// `"temperature"`.
+    /// A temperature history in K: [`Schedule::new`] with the parameter name `"temperature"`
+    /// and [`Sign::Positive`]. A constant temperature is `Schedule::temperature(1673.0)`.
     ///
     /// # Errors
     /// A [`ParameterError`] naming `temperature`, as for [`Schedule::new`].
     ///
     /// ```
     /// use sinterdem::schedule::Schedule;
-    /// assert!(Schedule::temperature(1673.0).is_ok());
+    /// assert_eq!(Schedule::temperature(1673.0)?.value(1e3), 1673.0);
     /// let err = Schedule::temperature(vec![(0.0, 1273.0), (60.0, -1.0)]).unwrap_err();
     /// assert_eq!((err.parameter, err.value), ("temperature", -1.0));
+    /// # Ok::<(), sinterdem::ParameterError>(())
     /// ```
     pub fn temperature(spec: impl Into<ScheduleSpec>) -> Result<Self, ParameterError> {
-        Self::positive("temperature", spec)
+        Self::new("temperature", spec, Sign::Positive)
     }
 
     fn validated(parameter: &'static str, spec: ScheduleSpec, sign: Sign) -> Result<Self, ParameterError> {
@@ -426,9 +394,9 @@ impl Schedule {
 impl TryFrom<ScheduleSpec> for Schedule {
     type Error = ParameterError;
 
-    /// [`Schedule::new`] with the parameter name `"schedule"`.
+    /// [`Schedule::new`] with the parameter name `"schedule"` and [`Sign::Any`].
     fn try_from(spec: ScheduleSpec) -> Result<Self, ParameterError> {
-        Self::new("schedule", spec)
+        Self::new("schedule", spec, Sign::Any)
     }
 }
 

@@ -9,7 +9,7 @@ use lattice::Rng;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
-use sinterdem::schedule::Schedule;
+use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::{BoxServo, Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams, Sintering, SinteringParams};
 use std::f64::consts::PI;
@@ -62,14 +62,14 @@ fn params(dt: f64, skin: f64, servo: Option<BoxServo>) -> SolverParams {
         time_step: TimeStep::Fixed(dt),
         skin,
         gravity: DVec3::ZERO,
-        temperature: Schedule::constant(1673.0).unwrap(),
+        temperature: Schedule::temperature(1673.0).unwrap(),
         box_control: servo,
     }
 }
 
 fn servo(stress: f64, gain: f64) -> BoxServo {
     BoxServo {
-        stress: Schedule::constant(stress).unwrap(),
+        stress: Schedule::new("stress", stress, Sign::Any).unwrap(),
         gain,
         max_strain_per_step: 1e-5,
     }

@@ -7,7 +7,7 @@ use sinterdem::material::{NeckLaw, SinteringRadius};
 use sinterdem::pair::exact::{
     ExactNeck, SERIES_SWITCH, reduced_time, reduced_time_closed, reduced_time_series,
 };
-use sinterdem::schedule::{Schedule, ScheduleSpec};
+use sinterdem::schedule::{Schedule, ScheduleSpec, Sign};
 use sinterdem::{Kinematics, Sintering, SinteringParams};
 
 /// Relative deviation of `value` from `reference`.
@@ -336,7 +336,7 @@ fn ramp_integral_matches_composite_simpson_to_1e_10() {
 
 #[test]
 fn integral_is_additive_and_inverts_across_breakpoints() {
-    let schedule = Schedule::positive("scale", vec![(0.0, 1.0), (1.0, 3.0), (4.0, 3.0), (5.0, 0.5)]).unwrap();
+    let schedule = Schedule::new("scale", vec![(0.0, 1.0), (1.0, 3.0), (4.0, 3.0), (5.0, 0.5)], Sign::Positive).unwrap();
     let f = |v: f64| v * v;
     // piecewise integrals of a quadratic in t are exact for the Gauss rule
     let exact = (1.0 + 3.0 + 9.0) / 3.0 + 9.0 * 3.0 + (9.0 + 1.5 + 0.25) / 3.0 + 0.25 * 2.0;
@@ -387,27 +387,27 @@ fn schedule_validation_errors_name_the_parameter() {
             -1.0,
         ),
         (
-            Schedule::new("external_force", Vec::<(f64, f64)>::new()),
+            Schedule::new("external_force", Vec::<(f64, f64)>::new(), Sign::Any),
             "external_force",
             0.0,
         ),
         (
-            Schedule::new("external_force", vec![(0.0, 1.0), (0.0, 2.0)]),
+            Schedule::new("external_force", vec![(0.0, 1.0), (0.0, 2.0)], Sign::Any),
             "external_force",
             0.0,
         ),
         (
-            Schedule::new("external_force", vec![(5.0, 1.0), (4.0, 2.0)]),
+            Schedule::new("external_force", vec![(5.0, 1.0), (4.0, 2.0)], Sign::Any),
             "external_force",
             4.0,
         ),
         (
-            Schedule::new("external_force", vec![(f64::INFINITY, 1.0)]),
+            Schedule::new("external_force", vec![(f64::INFINITY, 1.0)], Sign::Any),
             "external_force",
             f64::INFINITY,
         ),
         (
-            Schedule::non_negative("external_force", vec![(0.0, 0.0), (1.0, -1e-3)]),
+            Schedule::new("external_force", vec![(0.0, 0.0), (1.0, -1e-3)], Sign::NonNegative),
             "external_force",
             -1e-3,
         ),
@@ -418,13 +418,13 @@ fn schedule_validation_errors_name_the_parameter() {
         assert_eq!(err.value, value, "{err}");
         assert!(err.to_string().starts_with(parameter), "{err}");
     }
-    let err = Schedule::new("temperature", vec![(0.0, f64::NAN)]).unwrap_err();
+    let err = Schedule::new("temperature", vec![(0.0, f64::NAN)], Sign::Any).unwrap_err();
     assert!(err.parameter == "temperature" && err.value.is_nan());
-    let err = Schedule::new("temperature", vec![(f64::NAN, 1.0)]).unwrap_err();
+    let err = Schedule::new("temperature", vec![(f64::NAN, 1.0)], Sign::Any).unwrap_err();
     assert!(err.parameter == "temperature" && err.value.is_nan());
     // Accepted: zero load, negative times, a single point.
-    assert!(Schedule::non_negative("external_force", 0.0).is_ok());
-    assert!(Schedule::new("external_force", vec![(-10.0, -1.0), (0.0, 1.0)]).is_ok());
+    assert!(Schedule::new("external_force", 0.0, Sign::NonNegative).is_ok());
+    assert!(Schedule::new("external_force", vec![(-10.0, -1.0), (0.0, 1.0)], Sign::Any).is_ok());
     assert!(Schedule::temperature(vec![(3.0, 1673.0)]).is_ok());
 }
 

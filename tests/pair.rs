@@ -28,7 +28,7 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, SinteringRadius, Stiffness};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{DynamicOptions, PairSetup, QuasiStaticOptions, Sample, dynamic, quasi_static};
-use sinterdem::schedule::Schedule;
+use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering, SinteringParams};
 use std::path::PathBuf;
 
@@ -74,7 +74,7 @@ fn setup(radii: [f64; 2], initial_overlap: f64, temperature: &Schedule, load: f6
         density: DENSITY,
         initial_overlap,
         temperature: temperature.clone(),
-        external_force: Schedule::non_negative("external_force", load).expect("valid load"),
+        external_force: Schedule::new("external_force", load, Sign::NonNegative).expect("valid load"),
     }
 }
 
@@ -314,6 +314,7 @@ fn dynamic_against_exact(load: f64) -> DynamicDeviation {
         time_step: None,
         safety_factor: 0.5,
         mass_scaling,
+        ..DynamicOptions::default()
     };
     let mut d = DynamicDeviation {
         worst: 0.0,

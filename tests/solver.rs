@@ -22,7 +22,7 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::pair::{DynamicOptions, PairSetup, Sample, dynamic};
-use sinterdem::schedule::Schedule;
+use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{
     Blend, ContactModel, KelvinVoigt, KelvinVoigtParams, MaxwellState, Ramp, Sintering, SinteringParams,
@@ -55,7 +55,7 @@ fn params(integrator: Integrator, dt: f64, skin: f64) -> SolverParams {
         time_step: TimeStep::Fixed(dt),
         skin,
         gravity: DVec3::ZERO,
-        temperature: Schedule::constant(293.0).expect("valid temperature"),
+        temperature: Schedule::temperature(293.0).expect("valid temperature"),
         box_control: None,
     }
 }
@@ -188,8 +188,8 @@ fn two_sphere_contact_matches_the_pair_model_to_round_off() {
             radii,
             density,
             initial_overlap: u0,
-            temperature: Schedule::constant(293.0).unwrap(),
-            external_force: Schedule::constant(0.0).unwrap(),
+            temperature: Schedule::temperature(293.0).unwrap(),
+            external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).unwrap(),
         };
         let m = setup.masses(1.0);
         let k = law.coefficients(&setup.kinematics(u0, 0.0, m)).0;
@@ -201,6 +201,7 @@ fn two_sphere_contact_matches_the_pair_model_to_round_off() {
             time_step: Some(dt),
             safety_factor: 0.5,
             mass_scaling: 1.0,
+            ..DynamicOptions::default()
         };
         let mut samples: Vec<Sample> = Vec::with_capacity(steps + 2);
         dynamic(&setup, &law, &options, (steps as f64 + 0.5) * dt, |s| {
@@ -505,7 +506,7 @@ fn results_do_not_depend_on_the_thread_count() {
         pool.install(|| {
             let dt = 5e-6;
             let mut p = params(Integrator::PredictedVerlet, dt, 0.1 * r);
-            p.temperature = Schedule::constant(1673.0).unwrap();
+            p.temperature = Schedule::temperature(1673.0).unwrap();
             let law = Blend::new(
                 kv(1e4, Damping::Ratio(0.3)),
                 Sintering::new(SinteringParams {
@@ -743,13 +744,13 @@ fn hot_press(temperature: f64) -> HotPress {
     let c_wall = 2.0 * xi_kv * (m * k).sqrt();
     let gain = 0.5 * area / (punch_contacts * c_wall);
     let servo = WallMotion::Servo {
-        pressure: Schedule::constant(target).unwrap(),
+        pressure: Schedule::new("pressure", target, Sign::Any).unwrap(),
         gain,
         max_speed: 1e-3 * r / dt,
     };
     let (domain, walls) = die(side, 0.0, height, servo);
     let mut p = params(Integrator::PredictedVerlet, dt, 0.05 * r);
-    p.temperature = Schedule::constant(temperature).unwrap();
+    p.temperature = Schedule::temperature(temperature).unwrap();
     let mut solver = Solver::new(law, at_rest(x, r, rho, scaling), domain, walls, p).unwrap();
     let mut series = Vec::with_capacity(steps);
     let (mut pressure_error, mut kinetic_ratio) = (0.0f64, 0.0f64);
@@ -882,7 +883,7 @@ fn a_separating_pair_has_its_state_reset() {
     )
     .unwrap();
     let mut p = params(Integrator::PredictedVerlet, dt, 0.2 * r);
-    p.temperature = Schedule::constant(1673.0).unwrap();
+    p.temperature = Schedule::temperature(1673.0).unwrap();
     let mut solver = Solver::new(law, particles, Domain::unbounded(), Vec::new(), p).unwrap();
     assert_ne!(solver.states()[0], MaxwellState::default());
     let mut in_contact_steps = 0;
@@ -932,7 +933,7 @@ fn a_contact_state_survives_a_rebuild_unchanged() {
     let make = || {
         let particles = at_rest(positions.clone(), r, 5900.0, 1.0);
         let mut p = params(Integrator::PredictedVerlet, dt, skin);
-        p.temperature = Schedule::constant(1673.0).unwrap();
+        p.temperature = Schedule::temperature(1673.0).unwrap();
         Solver::new(law, particles, Domain::unbounded(), Vec::new(), p).unwrap()
     };
     let (mut a, mut b) = (make(), make());

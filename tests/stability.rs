@@ -10,7 +10,7 @@ use sinterdem::integrate::{Integrator, ResolvedSpringDashpot};
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{self, DynamicOptions, PairError, PairSetup};
-use sinterdem::schedule::Schedule;
+use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::stability::{Symptom, oscillator_critical_step, resolved_critical_step};
 use sinterdem::{
     ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell, MaxwellScheme, Sintering,
@@ -368,8 +368,8 @@ fn sinter_setup(law: &Sintering) -> PairSetup {
         radii: [SINTER_R, SINTER_R],
         density: 5900.0,
         initial_overlap: (EARLY_NECK * SINTER_R).powi(2) / kappa,
-        temperature: Schedule::constant(1673.0).expect("valid schedule"),
-        external_force: Schedule::constant(0.0).expect("valid schedule"),
+        temperature: Schedule::temperature(1673.0).expect("valid schedule"),
+        external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).expect("valid schedule"),
     }
 }
 
@@ -398,6 +398,7 @@ fn options(dt: f64) -> DynamicOptions {
         time_step: Some(dt),
         safety_factor: 0.5,
         mass_scaling: SINTER_MASS_SCALING,
+        ..DynamicOptions::default()
     }
 }
 
@@ -455,7 +456,7 @@ fn forward_euler_sintering_fails_at_the_dem_step_where_the_exponential_scheme_fo
     .expect("the exponential scheme is stable at any dt/tau");
     let kin0 = setup.kinematics(setup.initial_overlap, 0.0, setup.masses(1.0));
     let exact = ExactNeck::new(&exponential, &kin0, 0.0).expect("valid reference");
-    let temperature = Schedule::constant(1673.0).expect("valid schedule");
+    let temperature = Schedule::temperature(1673.0).expect("valid schedule");
     let a0 = exact.initial_neck();
     let a_end = summary.last.neck_radius;
     eprintln!(

@@ -8,7 +8,7 @@ use glam::DVec3;
 use serde::Deserialize;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
-use sinterdem::schedule::{Schedule, ScheduleSpec};
+use sinterdem::schedule::{Schedule, ScheduleSpec, Sign};
 use sinterdem::solver::packing::{Face, PackingSpec, SizeDistribution};
 use sinterdem::solver::{BoxServo, TimeStep, WallMotion};
 use sinterdem::{
@@ -682,7 +682,7 @@ impl Validator<'_> {
                 self.source, b.periodic
             )));
         }
-        let stress = Schedule::new("stress", stress).map_err(|e| self.param(s, e))?;
+        let stress = Schedule::new("stress", stress, Sign::Any).map_err(|e| self.param(s, e))?;
         let why = "with stress (the box servo)";
         let gain = b.gain.ok_or_else(|| self.required(s, "gain", why))?;
         let gain = self.check(s, "gain", gain, |v| v > 0.0, "a finite value > 0 1/(Pa s)")?;
@@ -761,7 +761,7 @@ impl Validator<'_> {
                         .pressure
                         .clone()
                         .ok_or_else(|| self.required(&section, "pressure", &why))?;
-                    let pressure = Schedule::new("pressure", p).map_err(|e| self.param(&section, e))?;
+                    let pressure = Schedule::new("pressure", p, Sign::Any).map_err(|e| self.param(&section, e))?;
                     let gain = spec.gain.ok_or_else(|| self.required(&section, "gain", &why))?;
                     let gain =
                         self.check(&section, "gain", gain, |v| v > 0.0, "a finite value > 0 m/(s Pa)")?;

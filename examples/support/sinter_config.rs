@@ -4,7 +4,7 @@
 use serde::Deserialize;
 use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
 use sinterdem::pair::{DynamicOptions, PairSetup, QuasiStaticOptions};
-use sinterdem::schedule::{Schedule, ScheduleSpec};
+use sinterdem::schedule::{Schedule, ScheduleSpec, Sign};
 use sinterdem::{
     KelvinVoigt, KelvinVoigtParams, MaxwellScheme, ParameterError, Ramp, Sintering, SinteringParams,
 };
@@ -194,7 +194,7 @@ impl Config {
     fn validate(&mut self) -> Result<(), ConfigError> {
         let p = &self.process;
         let temperature = Schedule::temperature(p.temperature.clone()).map_err(|e| self.err("process", e))?;
-        let load = Schedule::non_negative("external_force", p.external_force.clone())
+        let load = Schedule::new("external_force", p.external_force.clone(), Sign::NonNegative)
             .map_err(|e| self.err("process", e))?;
         check(
             &self.source,
@@ -362,6 +362,7 @@ impl Config {
             time_step: (n.time_step > 0.0).then_some(n.time_step),
             safety_factor: n.safety_factor,
             mass_scaling: n.mass_scaling,
+            ..DynamicOptions::default()
         }
     }
 }

@@ -177,6 +177,7 @@ fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
         damping_coefficient: l(a.damping_coefficient, b.damping_coefficient),
         relaxation_time: a.relaxation_time.min(b.relaxation_time),
         dissipation: l(a.dissipation, b.dissipation),
+        dissipated_work: l(a.dissipated_work, b.dissipated_work),
     }
 }
 
@@ -227,6 +228,17 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
             self.second.viscous_displacement(&state.second)
         } else {
             self.first.viscous_displacement(&state.first)
+        }
+    }
+
+    /// The first law's before the second is active, the second law's after, each given the
+    /// blended `force`: exact outside a ramp, and within one for two laws with the default
+    /// (linear-spring) energy, which then is that of the blended force.
+    fn stored_energy(&self, kin: &Kinematics, state: &Self::State, force: &ContactForce) -> f64 {
+        if state.active {
+            self.second.stored_energy(kin, &state.second, force)
+        } else {
+            self.first.stored_energy(kin, &state.first, force)
         }
     }
 

@@ -94,6 +94,7 @@ impl ContactModel for KelvinVoigt {
             damping_coefficient: c,
             relaxation_time: f64::INFINITY,
             dissipation: damping * kin.normal_velocity,
+            dissipated_work: 0.0,
         }
     }
 }

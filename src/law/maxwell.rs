@@ -236,6 +236,7 @@ pub(crate) fn branch_force(
         damping_coefficient: c_e,
         relaxation_time: tau,
         dissipation,
+        dissipated_work: 0.0,
     }
 }
 

@@ -79,12 +79,26 @@ impl Step {
     }
 }
 
-/// The normal force of one contact, decomposed, plus what a stability estimate needs.
+/// The normal force of one contact, decomposed, plus what a stability estimate and the energy
+/// ledger need.
 ///
 /// All forces in N, compression-positive (MODEL.md §1): the caller applies `+total n` to
 /// particle j and `-total n` to particle i. The parts always add up:
 /// `total = elastic + viscous + damping - driving`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+///
+/// [`ContactForce::ZERO`] and [`ContactForce::default()`] are the same value, the force out of
+/// contact (no Maxwell branch: `relaxation_time` infinite), so a law may write only the fields
+/// it has and fill the rest with `..ContactForce::ZERO` or `..Default::default()`. Which
+/// fields the solver reads is listed under [`ContactModel`] ("What an implementer must fill
+/// in").
+///
+/// ```
+/// use sinterdem::ContactForce;
+/// let spring = ContactForce { total: 2.0, elastic: 2.0, stiffness: 1e4, ..Default::default() };
+/// assert_eq!(spring.relaxation_time, f64::INFINITY); // not taken for a Maxwell branch
+/// assert_eq!(ContactForce::default(), ContactForce::ZERO);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ContactForce {
     /// The force applied to the particles.
@@ -111,12 +125,17 @@ pub struct ContactForce {
     /// makes work in = stored + dissipated exact over every step; it equals `F^2/eta >= 0` for
     /// the trapezoidal scheme, but the other schemes can give a slightly negative value over a
     /// step in which the force changes sign (a discretisation effect of order `dt`). An energy
-    /// balance integrates it over time.
+    /// balance integrates it over time (trapezoidal rule).
     pub dissipation: f64,
+    /// Energy in J dissipated over the step just taken that is not a rate: plastic work, the
+    /// work of a friction slip, anything a law computes as an increment rather than a power.
+    /// An energy balance adds it as is, on top of the integral of
+    /// [`dissipation`](Self::dissipation). 0 for the laws of this crate.
+    pub dissipated_work: f64,
 }
 
 impl ContactForce {
-    /// No force: what every law returns out of contact.
+    /// No force: what every law returns out of contact. Also [`ContactForce::default()`].
     pub const ZERO: Self = Self {
         total: 0.0,
         elastic: 0.0,
@@ -127,7 +146,38 @@ impl ContactForce {
         damping_coefficient: 0.0,
         relaxation_time: f64::INFINITY,
         dissipation: 0.0,
+        dissipated_work: 0.0,
     };
+
+    /// The energy in J stored in the springs of a linear contact carrying this force:
+    /// `(elastic^2 + viscous^2)/(2 stiffness)` (0 without stiffness). Exact for a linear
+    /// spring in parallel (`elastic = k u`, energy `k u^2/2`) and a linear Maxwell spring
+    /// (`viscous = k u_e`); for a nonlinear spring it is `F^2/(2 dF/du)`, not the integral of
+    /// the force (Hertz, `F ~ u^(3/2)`: `F u/3` instead of `2 F u/5`). The default of
+    /// [`ContactModel::stored_energy`].
+    ///
+    /// ```
+    /// use sinterdem::ContactForce;
+    /// let (k, u) = (1e4, 1e-5);
+    /// let f = ContactForce { total: k * u, elastic: k * u, stiffness: k, ..ContactForce::ZERO };
+    /// assert!((f.linear_spring_energy() - 0.5 * k * u * u).abs() < 1e-20);
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn linear_spring_energy(&self) -> f64 {
+        if self.stiffness > 0.0 {
+            0.5 * (self.elastic * self.elastic + self.viscous * self.viscous) / self.stiffness
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Default for ContactForce {
+    /// [`ContactForce::ZERO`].
+    fn default() -> Self {
+        Self::ZERO
+    }
 }
 
 /// Bounds every per-contact state satisfies: plain data a downstream code can keep in its own
@@ -178,6 +228,61 @@ impl<T> ContactState for T where T: Copy + Default + PartialEq + core::fmt::Debu
 /// - out of contact (`u <= 0`) the force is [`ContactForce::ZERO`] and the state is untouched;
 /// - the result depends on the pair only through [`Kinematics`], which is symmetric in i and j;
 /// - for valid parameters and a valid [`Step`], every returned value is finite.
+///
+/// # What an implementer must fill in
+///
+/// [`name`](Self::name) and [`evaluate`](Self::evaluate) are required; every other method has
+/// a default that is right for a stateless, rate-independent spring. Of the [`ContactForce`]
+/// that `evaluate` returns, the bundled [`Solver`](crate::solver::Solver) and
+/// [`pair::dynamic`](crate::pair::dynamic) read:
+///
+/// | field | read by | what it must hold |
+/// |---|---|---|
+/// | `total` | the force loop | the normal force, N, compression-positive |
+/// | `stiffness` | the step control ([`crate::stability`]), the default [`stored_energy`](Self::stored_energy) | tangent `dF/du`, N/m (0 if none) |
+/// | `damping_coefficient` | the step control | `dF/dv`, N s/m (0 if none) |
+/// | `relaxation_time` | the step control, [`state_step_limit`](Self::state_step_limit) | `tau` of a Maxwell branch, s; **`f64::INFINITY` without one** (a finite value adds the rate-spring limit) |
+/// | `dissipation` | the energy ledger | dissipated power, W, integrated trapezoidally |
+/// | `dissipated_work` | the energy ledger | dissipated energy of this step, J, added as is |
+/// | `elastic`, `viscous` | the default [`stored_energy`](Self::stored_energy) | spring forces, N |
+/// | `driving` | the blow-up monitor of `pair::dynamic` (scale of the force) | attractive force, N |
+///
+/// `damping` is for observers only. Start from [`ContactForce::ZERO`] (or `Default`) and set
+/// the fields your law has: the rest then say "no such part". A nonlinear spring must
+/// override [`stored_energy`](Self::stored_energy) (the default assumes linear springs), and
+/// a law with a state must override [`activate`](Self::activate) if its force can carry a
+/// given value (a blend switches to it that way).
+///
+/// ```
+/// use sinterdem::{ContactForce, ContactModel, Kinematics, Step};
+///
+/// /// A Hertz-like spring `F = k u^(3/2)`.
+/// #[derive(Clone)]
+/// struct Hertz { k: f64 }
+///
+/// impl ContactModel for Hertz {
+///     type State = ();
+///     fn name(&self) -> &'static str { "hertz" }
+///     fn evaluate(&self, kin: &Kinematics, _: &mut (), _: &Step) -> ContactForce {
+///         if !kin.in_contact() {
+///             return ContactForce::ZERO;
+///         }
+///         let f = self.k * kin.overlap.powf(1.5);
+///         let stiffness = 1.5 * self.k * kin.overlap.sqrt();
+///         ContactForce { total: f, elastic: f, stiffness, ..ContactForce::ZERO }
+///     }
+///     /// `int F du = 2 F u/5`, not the linear `F^2/(2 dF/du) = F u/3`.
+///     fn stored_energy(&self, kin: &Kinematics, _: &(), force: &ContactForce) -> f64 {
+///         0.4 * force.total * kin.overlap.max(0.0)
+///     }
+/// }
+///
+/// let law = Hertz { k: 1e9 };
+/// let kin = Kinematics::new(1e-6, 0.0, 1e-3, 1e-3, 1e-5, 1e-5);
+/// let f = law.evaluate(&kin, &mut (), &Step::new(1e-7, 0.0, 293.0)?);
+/// assert!((law.stored_energy(&kin, &(), &f) / (1.2 * f.linear_spring_energy()) - 1.0).abs() < 1e-12);
+/// # Ok::<(), sinterdem::ParameterError>(())
+/// ```
 pub trait ContactModel: Clone + Send + Sync {
     /// Per-contact history; `()` for stateless laws.
     type State: ContactState;
@@ -227,5 +332,17 @@ pub trait ContactModel: Clone + Send + Sync {
     fn neck_radius(&self, kin: &Kinematics, state: &Self::State) -> f64 {
         let _ = (kin, state);
         0.0
+    }
+
+    /// The energy in J stored (recoverable) in the contact `kin` with `state`, which just
+    /// returned `force`: what the energy ledger books as elastic energy. The default,
+    /// [`ContactForce::linear_spring_energy`], `(elastic^2 + viscous^2)/(2 stiffness)`, is
+    /// exact for linear springs (every law of this crate); a nonlinear spring overrides it
+    /// with the integral of its force (Hertz: `2 F u/5`). Energy that leaves the contact for
+    /// good goes into [`ContactForce::dissipation`] (a power) or
+    /// [`ContactForce::dissipated_work`] (an increment).
+    fn stored_energy(&self, kin: &Kinematics, state: &Self::State, force: &ContactForce) -> f64 {
+        let _ = (kin, state);
+        force.linear_spring_energy()
     }
 }

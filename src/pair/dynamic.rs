@@ -19,6 +19,10 @@ pub struct DynamicOptions {
     pub safety_factor: f64,
     /// Factor on both masses (mass scaling), `> 0`.
     pub mass_scaling: f64,
+    /// Thinning of the observer: it sees every `observe_every`-th step (counted from the
+    /// start), the initial state and the last step; `>= 1` (1: every step, the default).
+    /// [`Sample::dissipated`] still integrates every step.
+    pub observe_every: u64,
 }
 
 impl Default for DynamicOptions {
@@ -28,6 +32,7 @@ impl Default for DynamicOptions {
             time_step: None,
             safety_factor: 0.5,
             mass_scaling: 1.0,
+            observe_every: 1,
         }
     }
 }
@@ -44,12 +49,21 @@ impl DynamicOptions {
                 "a value in (0, 1]",
             ));
         }
-        positive("mass_scaling", self.mass_scaling, "a finite value > 0").map(drop)
+        positive("mass_scaling", self.mass_scaling, "a finite value > 0")?;
+        if self.observe_every == 0 {
+            return Err(ParameterError::new(
+                "observe_every",
+                0.0,
+                "a step count >= 1 (1: every step)",
+            ));
+        }
+        Ok(())
     }
 }
 
-/// Runs the pair dynamically from `t = 0` to `end_time` (s), calling `observe` after every
-/// step (and once for the initial state).
+/// Runs the pair dynamically from `t = 0` to `end_time` (s), calling `observe` once for the
+/// initial state, after every [`observe_every`](DynamicOptions::observe_every)-th step and
+/// after the last.
 ///
 /// Particle 1 sits at the origin, particle 2 on the +x axis; the load `P(t)` pushes each
 /// towards the other. The contact starts from the state that carries `P(0)`
@@ -62,14 +76,14 @@ impl DynamicOptions {
 ///
 /// ```
 /// use sinterdem::pair::{dynamic, DynamicOptions, PairSetup};
-/// use sinterdem::schedule::Schedule;
+/// use sinterdem::schedule::{Schedule, Sign};
 /// use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 /// let setup = PairSetup {
 ///     radii: [1e-3, 1e-3],
 ///     density: 2500.0,
 ///     initial_overlap: 1e-6,
-///     temperature: Schedule::constant(293.0)?,
-///     external_force: Schedule::constant(0.1)?,
+///     temperature: Schedule::temperature(293.0)?,
+///     external_force: Schedule::new("external_force", 0.1, Sign::NonNegative)?,
 /// };
 /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
 /// let summary = dynamic(&setup, &law, &DynamicOptions::default(), 0.01, |_| {})?;
@@ -157,9 +171,9 @@ pub fn dynamic<L: ContactModel>(
         steps += 1;
         dt_min = dt_min.min(dt);
         dt_max = dt_max.max(dt);
-        dissipated += force.dissipation * dt;
+        dissipated += force.dissipation * dt + force.dissipated_work;
         let kinetic = 0.5 * (masses[0] * v[0] * v[0] + masses[1] * v[1] * v[1]);
-        let elastic = 0.5 * (force.elastic * force.elastic + force.viscous * force.viscous) / force.stiffness;
+        let elastic = law.stored_energy(&kin, &state, &force);
         if t > 0.1 * end_time && elastic > 0.0 {
             max_kinetic_ratio = max_kinetic_ratio.max(kinetic / elastic);
         }
@@ -167,7 +181,9 @@ pub fn dynamic<L: ContactModel>(
         sample.external_force = load;
         sample.dissipated = dissipated;
         sample.kinetic_energy = kinetic;
-        observe(&sample);
+        if steps % options.observe_every == 0 || t >= end_time {
+            observe(&sample);
+        }
     }
     Ok(Summary {
         steps,

@@ -133,14 +133,14 @@ fn balance<L: ContactModel>(
 ///
 /// ```
 /// use sinterdem::pair::{quasi_static, PairSetup, QuasiStaticOptions};
-/// use sinterdem::schedule::Schedule;
+/// use sinterdem::schedule::{Schedule, Sign};
 /// use sinterdem::{Sintering, SinteringParams};
 /// let setup = PairSetup {
 ///     radii: [10e-6, 10e-6],
 ///     density: 5900.0,
 ///     initial_overlap: 1e-9,
-///     temperature: Schedule::constant(1673.0)?,
-///     external_force: Schedule::constant(0.0)?,
+///     temperature: Schedule::temperature(1673.0)?,
+///     external_force: Schedule::new("external_force", 0.0, Sign::NonNegative)?,
 /// };
 /// let law = Sintering::new(SinteringParams::default())?; // MODEL.md §7
 /// let s = quasi_static(&setup, &law, &QuasiStaticOptions::default(), 3600.0, |_| {})?;

@@ -40,7 +40,7 @@ pub use walls::{Wall, WallMotion};
 use crate::error::{ParameterError, positive};
 use crate::geometry::{Kinematics, Sphere, sphere_wall};
 use crate::integrate::Integrator;
-use crate::law::{ContactForce, ContactModel, Step};
+use crate::law::{ContactModel, Step};
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::Schedule;
 use crate::stability::{Instability, Symptom, contact_critical_step};
@@ -140,11 +140,13 @@ pub enum SolverError {
 pub struct Energy {
     /// Kinetic energy.
     pub kinetic: f64,
-    /// Elastic energy stored in the contacts' springs.
+    /// Energy stored in the contacts ([`ContactModel::stored_energy`]).
     pub elastic: f64,
     /// Potential energy in gravity, `-sum m g.x`.
     pub potential: f64,
-    /// Energy dissipated in the contacts so far (trapezoidal in time).
+    /// Energy dissipated in the contacts so far: the dissipated power
+    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated trapezoidally in time, plus every step's
+    /// [`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work).
     pub dissipated: f64,
     /// Work done on the particles by the walls so far, and by a [`BoxServo`] on the contacts.
     pub wall_work: f64,
@@ -168,9 +170,12 @@ pub struct ContactStats {
     pub wall_contacts: usize,
     /// Sum of the neck radii of the particle-particle contacts, m.
     pub neck_sum: f64,
-    /// Total dissipated power, W.
+    /// Total dissipated power, W ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation) summed).
     pub dissipation: f64,
-    /// Elastic energy in the contacts, J.
+    /// Energy dissipated as increments over the last step, J
+    /// ([`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work) summed).
+    pub dissipated_work: f64,
+    /// Energy stored in the contacts, J ([`ContactModel::stored_energy`] summed).
     pub elastic: f64,
     /// Smallest critical step of the evaluated contacts, s (infinite without contacts).
     pub critical_step: f64,
@@ -186,6 +191,7 @@ impl ContactStats {
         self.wall_contacts += o.wall_contacts;
         self.neck_sum += o.neck_sum;
         self.dissipation += o.dissipation;
+        self.dissipated_work += o.dissipated_work;
         self.elastic += o.elastic;
         self.critical_step = self.critical_step.min(o.critical_step);
         self.virial += o.virial;
@@ -196,20 +202,11 @@ impl ContactStats {
         wall_contacts: 0,
         neck_sum: 0.0,
         dissipation: 0.0,
+        dissipated_work: 0.0,
         elastic: 0.0,
         critical_step: f64::INFINITY,
         virial: 0.0,
     };
-}
-
-/// Elastic energy of a contact's springs, J.
-#[inline]
-fn elastic_energy(f: &ContactForce) -> f64 {
-    if f.stiffness > 0.0 {
-        0.5 * (f.elastic * f.elastic + f.viscous * f.viscous) / f.stiffness
-    } else {
-        0.0
-    }
 }
 
 /// The minimal DEM solver, generic over the contact law.
@@ -320,7 +317,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             *out = f.total * n;
             s.contacts += 1;
             s.dissipation += f.dissipation;
-            s.elastic += elastic_energy(&f);
+            s.dissipated_work += f.dissipated_work;
+            s.elastic += self.law.stored_energy(&kin, state, &f);
             s.neck_sum += self.law.neck_radius(&kin, state);
             s.virial += f.total * dist;
             if self.auto_step {
@@ -732,7 +730,8 @@ impl<L: ContactModel> Solver<L> {
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
-                stats.elastic += elastic_energy(&f);
+                stats.dissipated_work += f.dissipated_work;
+                stats.elastic += self.law.stored_energy(&geo.kinematics, state, &f);
                 if inputs.auto_step {
                     stats.critical_step = stats.critical_step.min(contact_critical_step(
                         &self.law,
@@ -827,7 +826,8 @@ impl<L: ContactModel> Solver<L> {
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
         self.energy.wall_work += 0.5 * dt * (wall_power_before + box_power_before + wall_power_after);
-        self.energy.dissipated += 0.5 * dt * (dissipation_before + self.stats.dissipation);
+        self.energy.dissipated +=
+            0.5 * dt * (dissipation_before + self.stats.dissipation) + self.stats.dissipated_work;
         self.steps += 1;
         self.update_time_step();
         Ok(())
