@@ -60,7 +60,8 @@ impl Integrator {
     }
 
     /// Moves positions `x` and velocities `v` with the forces `f` of the previous evaluation
-    /// and writes into `v_force` the velocity the next force evaluation must use.
+    /// and writes into `v_force` the velocity the next force evaluation must use: the slice
+    /// form of [`begin_particle`](Self::begin_particle), for structure-of-arrays storage.
     ///
     /// All slices have the same length; `inv_mass` holds `1/m` (0 for a fixed particle).
     ///
@@ -89,46 +90,82 @@ impl Integrator {
     ) {
         let n = x.len();
         let (v, f, inv_mass, v_force) = (&mut v[..n], &f[..n], &inv_mass[..n], &mut v_force[..n]);
-        let half = 0.5 * dt;
+        for i in 0..n {
+            v_force[i] = self.begin_particle(dt, &mut x[i], &mut v[i], f[i], inv_mass[i]);
+        }
+    }
+
+    /// Finishes the step with the new forces `f`: the slice form of
+    /// [`end_particle`](Self::end_particle).
+    #[inline]
+    pub fn end_step<T: Vector>(self, dt: f64, v: &mut [T], f: &[T], inv_mass: &[f64]) {
+        if self == Self::SymplecticEuler {
+            return;
+        }
+        let n = v.len();
+        let (f, inv_mass) = (&f[..n], &inv_mass[..n]);
+        for i in 0..n {
+            self.end_particle(dt, &mut v[i], f[i], inv_mass[i]);
+        }
+    }
+
+    /// The first half of a step of `dt` (s) for one particle, for a caller that keeps its
+    /// particles as structs: moves its position `x` (m) and velocity `v` (m/s) with the force
+    /// `f` (N) of the previous evaluation and its inverse mass `inv_mass` (1/kg, 0 for a fixed
+    /// particle), and returns the velocity (m/s) the next force evaluation must use for it.
+    /// Every scheme's equations live here; [`begin_step`](Self::begin_step) calls this per
+    /// particle, so both forms give the same bits.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::integrate::Integrator;
+    /// struct Grain { x: DVec3, v: DVec3, f: DVec3, v_force: DVec3, inv_mass: f64 }
+    /// let mut grains = vec![Grain { x: DVec3::ZERO, v: DVec3::ZERO, f: DVec3::X, v_force: DVec3::ZERO, inv_mass: 0.5 }];
+    /// let (scheme, dt) = (Integrator::PredictedVerlet, 1e-3);
+    /// for _ in 0..1000 {
+    ///     for g in &mut grains {
+    ///         g.v_force = scheme.begin_particle(dt, &mut g.x, &mut g.v, g.f, g.inv_mass);
+    ///     }
+    ///     // ... the caller's pair loop sets g.f from g.x and g.v_force (constant here) ...
+    ///     for g in &mut grains {
+    ///         scheme.end_particle(dt, &mut g.v, g.f, g.inv_mass);
+    ///     }
+    /// }
+    /// // a = 0.5 m/s^2 for 1 s: v = 0.5 m/s, x = 0.25 m.
+    /// assert!((grains[0].v.x - 0.5).abs() < 1e-12 && (grains[0].x.x - 0.25).abs() < 1e-12);
+    /// ```
+    #[must_use]
+    #[inline]
+    pub fn begin_particle<T: Vector>(self, dt: f64, x: &mut T, v: &mut T, f: T, inv_mass: f64) -> T {
         match self {
             Self::SymplecticEuler => {
-                for i in 0..n {
-                    v[i] = v[i] + f[i] * (dt * inv_mass[i]);
-                    x[i] = x[i] + v[i] * dt;
-                    v_force[i] = v[i];
-                }
+                *v = *v + f * (dt * inv_mass);
+                *x = *x + *v * dt;
+                *v
             }
             Self::VelocityVerlet => {
-                for i in 0..n {
-                    v[i] = v[i] + f[i] * (half * inv_mass[i]);
-                    x[i] = x[i] + v[i] * dt;
-                    v_force[i] = v[i];
-                }
+                *v = *v + f * (0.5 * dt * inv_mass);
+                *x = *x + *v * dt;
+                *v
             }
             Self::PredictedVerlet => {
-                for i in 0..n {
-                    let kick = f[i] * (half * inv_mass[i]);
-                    v[i] = v[i] + kick;
-                    x[i] = x[i] + v[i] * dt;
-                    v_force[i] = v[i] + kick;
-                }
+                let kick = f * (0.5 * dt * inv_mass);
+                *v = *v + kick;
+                *x = *x + *v * dt;
+                *v + kick
             }
         }
     }
 
-    /// Finishes the step with the new forces `f`.
+    /// The second half of a step of `dt` (s) for one particle: finishes its velocity `v`
+    /// (m/s) with the new force `f` (N) and its inverse mass `inv_mass` (1/kg). Nothing for
+    /// [`SymplecticEuler`](Self::SymplecticEuler). See
+    /// [`begin_particle`](Self::begin_particle).
     #[inline]
-    pub fn end_step<T: Vector>(self, dt: f64, v: &mut [T], f: &[T], inv_mass: &[f64]) {
+    pub fn end_particle<T: Vector>(self, dt: f64, v: &mut T, f: T, inv_mass: f64) {
         match self {
             Self::SymplecticEuler => {}
-            Self::VelocityVerlet | Self::PredictedVerlet => {
-                let n = v.len();
-                let (f, inv_mass) = (&f[..n], &inv_mass[..n]);
-                let half = 0.5 * dt;
-                for i in 0..n {
-                    v[i] = v[i] + f[i] * (half * inv_mass[i]);
-                }
-            }
+            Self::VelocityVerlet | Self::PredictedVerlet => *v = *v + f * (0.5 * dt * inv_mass),
         }
     }
 }

@@ -163,6 +163,13 @@ impl<A: ContactModel, B: ContactModel> Blend<A, B> {
     }
 }
 
+/// The second law's sintering part: the law the blend hands over to.
+impl<A, B: super::SinteringPart> super::SinteringPart for Blend<A, B> {
+    fn sintering(&self) -> &super::Sintering {
+        self.second.sintering()
+    }
+}
+
 /// `(1 - w) a + w b`, part by part.
 #[inline]
 fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {

@@ -15,7 +15,7 @@ pub mod sintering;
 pub use blend::{Blend, BlendState, Ramp, smoothstep};
 pub use kelvin_voigt::KelvinVoigt;
 pub use maxwell::{Maxwell, MaxwellScheme, MaxwellState};
-pub use sintering::Sintering;
+pub use sintering::{Sintering, SinteringPart};
 
 use crate::error::{ParameterError, positive};
 use crate::geometry::Kinematics;

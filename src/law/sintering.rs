@@ -201,6 +201,30 @@ impl Sintering {
     }
 }
 
+/// A law with a [`Sintering`] part: the sintering law itself, or a [`Blend`](super::Blend)
+/// that hands over to one. Lets the references built from the sintering law
+/// ([`ExactNeck`](crate::pair::exact::ExactNeck)) take the law a run uses as it is.
+///
+/// ```
+/// use sinterdem::law::SinteringPart;
+/// use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Ramp, Sintering, SinteringParams};
+/// let sintering = Sintering::new(SinteringParams::default())?;
+/// let ramp = Ramp::Time { start: 1.0, duration: 0.5 };
+/// let blend = Blend::new(KelvinVoigt::new(KelvinVoigtParams::default())?, sintering, ramp)?;
+/// assert_eq!(blend.sintering(), &sintering);
+/// # Ok::<(), sinterdem::ParameterError>(())
+/// ```
+pub trait SinteringPart {
+    /// The sintering law.
+    fn sintering(&self) -> &Sintering;
+}
+
+impl SinteringPart for Sintering {
+    fn sintering(&self) -> &Sintering {
+        self
+    }
+}
+
 impl ContactModel for Sintering {
     type State = MaxwellState;
 

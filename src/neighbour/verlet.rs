@@ -181,6 +181,40 @@ impl<S: NeighbourSearch> VerletList<S> {
     /// computed, not exact, to a few ulps of `|x - lo|`, far below any skin in use.
     #[must_use]
     pub fn needs_rebuild(&self, domain: &Domain, positions: &[DVec3]) -> bool {
+        self.needs_rebuild_iter(domain, positions.iter().copied())
+    }
+
+    /// [`needs_rebuild`](Self::needs_rebuild) for positions (m) read from the caller's own
+    /// storage, without copying them into a slice: any iterator that knows its length, e.g.
+    /// `grains.iter().map(|g| g.x)` over a `Vec` of particle structs, in the order of the
+    /// build. Same criterion, same answer.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::neighbour::{Domain, VerletList};
+    /// struct Grain { x: DVec3, r: f64 }
+    /// let mut grains = vec![
+    ///     Grain { x: DVec3::ZERO, r: 1.0 },
+    ///     Grain { x: DVec3::new(2.15, 0.0, 0.0), r: 1.0 },
+    /// ];
+    /// let domain = Domain::unbounded();
+    /// let mut list = VerletList::new(0.2)?;
+    /// // Building needs slices (once per rebuild); the check every step does not.
+    /// let (x, r): (Vec<DVec3>, Vec<f64>) = grains.iter().map(|g| (g.x, g.r)).unzip();
+    /// list.build(&domain, &x, &r)?;
+    /// grains[1].x.x -= 0.09;
+    /// assert!(!list.needs_rebuild_iter(&domain, grains.iter().map(|g| g.x)));
+    /// grains[1].x.x -= 0.02;
+    /// assert!(list.needs_rebuild_iter(&domain, grains.iter().map(|g| g.x)));
+    /// # Ok::<(), sinterdem::neighbour::NeighbourError>(())
+    /// ```
+    #[must_use]
+    pub fn needs_rebuild_iter<I>(&self, domain: &Domain, positions: I) -> bool
+    where
+        I: IntoIterator<Item = DVec3>,
+        I::IntoIter: ExactSizeIterator,
+    {
+        let positions = positions.into_iter();
         let Some(built) = self.domain.as_ref() else {
             return true;
         };
@@ -210,9 +244,14 @@ impl<S: NeighbourSearch> VerletList<S> {
 
     /// True if some `|x - carried(x0)| > h` or is not finite.
     #[inline]
-    fn moved_more_than(&self, positions: &[DVec3], h: f64, carried: impl Fn(DVec3) -> DVec3) -> bool {
+    fn moved_more_than(
+        &self,
+        positions: impl Iterator<Item = DVec3>,
+        h: f64,
+        carried: impl Fn(DVec3) -> DVec3,
+    ) -> bool {
         let trigger = h * h;
-        positions.iter().zip(&self.reference).any(|(&x, &x0)| {
+        positions.zip(&self.reference).any(|(x, &x0)| {
             (x - carried(x0))
                 .length_squared()
                 .partial_cmp(&trigger)

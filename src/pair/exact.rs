@@ -95,7 +95,7 @@
 
 use crate::error::{ParameterError, non_negative, positive};
 use crate::geometry::Kinematics;
-use crate::law::Sintering;
+use crate::law::{Sintering, SinteringPart};
 use crate::schedule::{Schedule, Tolerance, bracketed_newton};
 use core::f64::consts::PI;
 
@@ -219,12 +219,26 @@ impl ExactNeck {
     /// The reference for the contact `kin` under `law` at the constant compressive load `load`
     /// (N, `>= 0`), starting at time 0 from the neck of the contact's overlap,
     /// `a0 = sqrt(kappa u0)` (`u0 = kin.overlap`, m, `>= 0`). `kappa`, `R_s` and `a_eq` are the
-    /// law's for this contact; velocity and masses are not used.
+    /// law's for this contact; velocity and masses are not used. `law` is a [`Sintering`] or
+    /// any law with a sintering part ([`SinteringPart`]: a [`Blend`](crate::Blend) into one),
+    /// whose sintering law is used.
+    ///
+    /// ```
+    /// use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering, SinteringParams};
+    /// use sinterdem::pair::exact::ExactNeck;
+    /// let sintering = Sintering::new(SinteringParams::default())?;
+    /// let ramp = Ramp::Time { start: 0.0, duration: 0.0 };
+    /// let blend = Blend::new(KelvinVoigt::new(KelvinVoigtParams::default())?, sintering, ramp)?;
+    /// let kin = Kinematics::new(1e-9, 0.0, 10e-6, 8e-6, 1e-11, 1e-11);
+    /// assert_eq!(ExactNeck::new(&blend, &kin, 0.0)?, ExactNeck::new(&sintering, &kin, 0.0)?);
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
     ///
     /// # Errors
     /// A [`ParameterError`] for `load`, `initial_overlap` (negative or not finite),
     /// `effective_radius` or `sintering_radius` (not finite and > 0).
-    pub fn new(law: &Sintering, kin: &Kinematics, load: f64) -> Result<Self, ParameterError> {
+    pub fn new(law: &impl SinteringPart, kin: &Kinematics, load: f64) -> Result<Self, ParameterError> {
+        let law = law.sintering();
         positive("effective_radius", kin.effective_radius, "a finite value > 0 m")?;
         non_negative("initial_overlap", kin.overlap, "a finite value >= 0 m")?;
         let r_s = positive(
@@ -245,7 +259,8 @@ impl ExactNeck {
 
     /// The reference for explicit radii: effective radius `R*` (m, gives `kappa` through the
     /// law's neck law), sintering radius `R_s` (m), the constant compressive load `load` (N,
-    /// `>= 0`) and the initial neck radius `a0` (m, `>= 0`), starting at time 0.
+    /// `>= 0`) and the initial neck radius `a0` (m, `>= 0`), starting at time 0. `law` as for
+    /// [`ExactNeck::new`].
     ///
     /// ```
     /// use sinterdem::{Sintering, SinteringParams};
@@ -262,12 +277,13 @@ impl ExactNeck {
     /// A [`ParameterError`] for `effective_radius`, `sintering_radius`, `load` or
     /// `initial_neck`.
     pub fn from_radii(
-        law: &Sintering,
+        law: &impl SinteringPart,
         effective_radius: f64,
         sintering_radius: f64,
         load: f64,
         initial_neck: f64,
     ) -> Result<Self, ParameterError> {
+        let law = law.sintering();
         positive("effective_radius", effective_radius, "a finite value > 0 m")?;
         positive("sintering_radius", sintering_radius, "a finite value > 0 m")?;
         non_negative("initial_neck", initial_neck, "a finite value >= 0 m")?;

@@ -232,6 +232,8 @@ pub struct Solver<L: ContactModel> {
     chunk_results: Vec<ChunkResult>,
     in_offsets: Vec<u32>,
     incoming: Vec<u32>,
+    /// `index_by_id[id]`: where the particle the caller passed as number `id` is now.
+    index_by_id: Vec<u32>,
 }
 
 /// What one chunk of the pair loop needs to read.
@@ -336,6 +338,14 @@ impl<L: ContactModel> Solver<L> {
     /// `law`. Forces are evaluated once here, so the first [`step`](Self::step) starts from
     /// them.
     ///
+    /// **The particles are reordered here**, sorted by neighbour-list cell so that neighbours
+    /// sit close in memory: particle `k` of [`particles`](Self::particles) is in general not
+    /// the `k`-th particle passed in. Each keeps its index in the order given as its id
+    /// ([`Particles::id`], [`particle_ids`](Self::particle_ids)); a caller that indexes by its
+    /// own order goes through [`index_of`](Self::index_of) or
+    /// [`Particles::in_caller_order`]. The VTU snapshots carry the id as point data. The
+    /// order does not change after this.
+    ///
     /// # Errors
     /// [`SolverError::Parameter`] for invalid settings, [`SolverError::Neighbour`] when the
     /// neighbour search refuses the particles, [`SolverError::Unstable`] if the initial forces
@@ -405,12 +415,17 @@ impl<L: ContactModel> Solver<L> {
             chunk_results: Vec::new(),
             in_offsets: Vec::new(),
             incoming: Vec::new(),
+            index_by_id: Vec::new(),
         };
         solver.rebuild()?;
         // Sort the particles by cell once, so neighbours sit close in memory; `Particles::id`
         // keeps the caller's numbering. States are all default yet, so nothing to carry.
         let order = solver.list.cell_order().to_vec();
         solver.particles.permute(&order);
+        solver.index_by_id = vec![0; n];
+        for (k, &id) in solver.particles.id.iter().enumerate() {
+            solver.index_by_id[id as usize] = k as u32;
+        }
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
         solver.rebuild()?;
@@ -419,15 +434,61 @@ impl<L: ContactModel> Solver<L> {
         Ok(solver)
     }
 
-    /// The particles.
+    /// The particles, in the solver's (cell-sorted) order: see [`Solver::new`] and
+    /// [`index_of`](Self::index_of).
     #[must_use]
     pub fn particles(&self) -> &Particles {
         &self.particles
     }
 
-    /// The particles, for a caller that sets velocities or positions between steps.
+    /// The particles, for a caller that sets velocities or positions between steps (in the
+    /// solver's order; the ids and the number of particles must stay as they are).
     pub fn particles_mut(&mut self) -> &mut Particles {
         &mut self.particles
+    }
+
+    /// The id of each particle, in the solver's order: `particle_ids()[k]` is the index in
+    /// the order given to [`Solver::new`] of the particle now at `k` (the same as
+    /// `particles().id`).
+    #[must_use]
+    pub fn particle_ids(&self) -> &[u32] {
+        &self.particles.id
+    }
+
+    /// Where the particle the caller passed as number `id` (its index in the order given to
+    /// [`Solver::new`]) is now: the `k` with `particles().id[k] == id`; `None` for an `id`
+    /// out of range.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::neighbour::Domain;
+    /// use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
+    /// use sinterdem::schedule::Schedule;
+    /// use sinterdem::{integrate::Integrator, KelvinVoigt, KelvinVoigtParams};
+    /// let x: Vec<DVec3> = (0..8).map(|i| DVec3::new(7.5 - i as f64, 0.5, 0.5) * 1e-3).collect();
+    /// let particles = Particles::new(x.clone(), vec![DVec3::ZERO; 8], vec![0.4e-3; 8], 2500.0, 1.0)?;
+    /// let params = SolverParams {
+    ///     integrator: Integrator::default(),
+    ///     time_step: TimeStep::Fixed(1e-7),
+    ///     skin: 1e-4,
+    ///     gravity: DVec3::ZERO,
+    ///     temperature: Schedule::temperature(293.0)?,
+    ///     box_control: None,
+    /// };
+    /// let domain = Domain::new(DVec3::ZERO, DVec3::splat(8e-3), [true; 3])?;
+    /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
+    /// let solver = Solver::new(law, particles, domain, vec![], params)?;
+    /// for (id, x0) in x.iter().enumerate() {
+    ///     let k = solver.index_of(id as u32).unwrap();
+    ///     assert_eq!(solver.particles().position[k], *x0);
+    /// }
+    /// // In the caller's order again: the input positions.
+    /// assert_eq!(solver.particles().in_caller_order(&solver.particles().position)?, x);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.index_by_id.get(id as usize).map(|&k| k as usize)
     }
 
     /// The law.
@@ -577,7 +638,8 @@ impl<L: ContactModel> Solver<L> {
         self.particles.volume() / self.domain_volume()
     }
 
-    /// Per-particle coordination and mean neck radius (m) of the current contacts, for output.
+    /// Per-particle coordination and mean neck radius (m) of the current contacts, for output,
+    /// in the solver's order ([`Particles::in_caller_order`] gives the caller's).
     #[must_use]
     pub fn per_particle_contacts(&self) -> (Vec<u32>, Vec<f64>) {
         let n = self.particles.len();

@@ -19,8 +19,10 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// Inverse masses in 1/kg.
     pub inv_mass: Vec<f64>,
-    /// Index of each particle in the order it was given (the solver reorders particles for
-    /// locality; outputs can map back through this).
+    /// Id of each particle: its index in the order it was given. [`Particles::new`] numbers
+    /// them `0..n`; [`Solver::new`](super::Solver::new) then reorders the particles by cell
+    /// for locality, carrying the ids along, so outputs and callers map back through this
+    /// ([`Particles::in_caller_order`], [`Solver::index_of`](super::Solver::index_of)).
     pub id: Vec<u32>,
     /// The velocity the force loop uses (see [`crate::integrate`]).
     pub(crate) force_velocity: Vec<DVec3>,
@@ -117,6 +119,34 @@ impl Particles {
         apply(&mut self.inv_mass, order);
         apply(&mut self.id, order);
         apply(&mut self.force_velocity, order);
+    }
+
+    /// `values`, one per particle in this (the solver's) order, rearranged into the order of
+    /// the ids: entry `id` of the result belongs to the particle with that id. For any
+    /// per-particle array or output (positions, [`per_particle_contacts`]). The ids must be a
+    /// permutation of `0..n`, as they are in a solver.
+    ///
+    /// [`per_particle_contacts`]: super::Solver::per_particle_contacts
+    ///
+    /// # Errors
+    /// A [`ParameterError`] if `values` has not one entry per particle, or an id is not below
+    /// the number of particles.
+    pub fn in_caller_order<T: Clone>(&self, values: &[T]) -> Result<Vec<T>, ParameterError> {
+        if values.len() != self.len() {
+            return Err(ParameterError::new(
+                "values count",
+                values.len() as f64,
+                "one value per particle",
+            ));
+        }
+        let mut out = values.to_vec();
+        for (value, &id) in values.iter().zip(&self.id) {
+            let slot = out.get_mut(id as usize).ok_or_else(|| {
+                ParameterError::new("id", f64::from(id), "ids below the number of particles")
+            })?;
+            *slot = value.clone();
+        }
+        Ok(out)
     }
 
     /// Number of particles.
