@@ -336,7 +336,12 @@ fn ramp_integral_matches_composite_simpson_to_1e_10() {
 
 #[test]
 fn integral_is_additive_and_inverts_across_breakpoints() {
-    let schedule = Schedule::new("scale", vec![(0.0, 1.0), (1.0, 3.0), (4.0, 3.0), (5.0, 0.5)], Sign::Positive).unwrap();
+    let schedule = Schedule::new(
+        "scale",
+        vec![(0.0, 1.0), (1.0, 3.0), (4.0, 3.0), (5.0, 0.5)],
+        Sign::Positive,
+    )
+    .unwrap();
     let f = |v: f64| v * v;
     // piecewise integrals of a quadratic in t are exact for the Gauss rule
     let exact = (1.0 + 3.0 + 9.0) / 3.0 + 9.0 * 3.0 + (9.0 + 1.5 + 0.25) / 3.0 + 0.25 * 2.0;
@@ -407,7 +412,11 @@ fn schedule_validation_errors_name_the_parameter() {
             f64::INFINITY,
         ),
         (
-            Schedule::new("external_force", vec![(0.0, 0.0), (1.0, -1e-3)], Sign::NonNegative),
+            Schedule::new(
+                "external_force",
+                vec![(0.0, 0.0), (1.0, -1e-3)],
+                Sign::NonNegative,
+            ),
             "external_force",
             -1e-3,
         ),

@@ -761,7 +761,8 @@ impl Validator<'_> {
                         .pressure
                         .clone()
                         .ok_or_else(|| self.required(&section, "pressure", &why))?;
-                    let pressure = Schedule::new("pressure", p, Sign::Any).map_err(|e| self.param(&section, e))?;
+                    let pressure =
+                        Schedule::new("pressure", p, Sign::Any).map_err(|e| self.param(&section, e))?;
                     let gain = spec.gain.ok_or_else(|| self.required(&section, "gain", &why))?;
                     let gain =
                         self.check(&section, "gain", gain, |v| v > 0.0, "a finite value > 0 m/(s Pa)")?;
