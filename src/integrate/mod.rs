@@ -10,7 +10,10 @@
 //! ```
 //!
 //! `v_force` is the velocity the pair loop must use for velocity-dependent forces (dashpots,
-//! the Maxwell rate); the schemes differ exactly there. The vector type is generic: `f64` for
+//! the Maxwell rate); the schemes differ exactly there. The slice forms suit parallel arrays;
+//! a code that keeps its particles as structs calls the per-particle forms
+//! [`Integrator::begin_particle`] and [`Integrator::end_particle`] (the slice forms call them,
+//! so both give the same bits). The vector type is generic: `f64` for
 //! one-dimensional problems such as a particle pair, `glam::DVec3` for packings. An inverse
 //! mass of 0 holds a particle fixed. Only translational degrees of freedom exist.
 

@@ -12,7 +12,9 @@ use glam::DVec3;
 /// exactly that, as LAMMPS does with `neigh_modify check yes`: a rebuild is due when any
 /// particle has moved more than `skin/2` (a strict inequality; a displacement that is not
 /// finite counts as moved), when the number of particles or the domain changed, or before the
-/// first build. Changed radii are not detected: build again after changing them.
+/// first build. Changed radii are not detected: build again after changing them. A code that
+/// keeps its positions in its own structs asks through
+/// [`needs_rebuild_iter`](VerletList::needs_rebuild_iter), without copying them.
 ///
 /// A domain whose periodic lengths were rescaled (same `lo`, same periodicity, same bounds on
 /// the non-periodic axes, other lengths on periodic axes: a stress-controlled box) does not

@@ -196,7 +196,8 @@ pub fn quasi_static<L: ContactModel>(
             dt *= (0.9 / err.sqrt()).max(0.1);
             continue;
         }
-        dissipated += 0.5 * dt * (f_half.dissipation + f_two.dissipation);
+        dissipated += 0.5 * dt * (f_half.dissipation + f_two.dissipation)
+            + (f_half.dissipated_work + f_two.dissipated_work);
         t += dt;
         u = u_two;
         state = s_two;
