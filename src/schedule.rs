@@ -148,27 +148,7 @@ impl Schedule {
         spec: impl Into<ScheduleSpec>,
         sign: Sign,
     ) -> Result<Self, ParameterError> {
-        Self::validated(parameter, spec.into(), sign)
-    }
-
-    /// A temperature history in K: [`Schedule::new`] with the parameter name `"temperature"`
-    /// and [`Sign::Positive`]. A constant temperature is `Schedule::temperature(1673.0)`.
-    ///
-    /// # Errors
-    /// A [`ParameterError`] naming `temperature`, as for [`Schedule::new`].
-    ///
-    /// ```
-    /// use sinterdem::schedule::Schedule;
-    /// assert_eq!(Schedule::temperature(1673.0)?.value(1e3), 1673.0);
-    /// let err = Schedule::temperature(vec![(0.0, 1273.0), (60.0, -1.0)]).unwrap_err();
-    /// assert_eq!((err.parameter, err.value), ("temperature", -1.0));
-    /// # Ok::<(), sinterdem::ParameterError>(())
-    /// ```
-    pub fn temperature(spec: impl Into<ScheduleSpec>) -> Result<Self, ParameterError> {
-        Self::new("temperature", spec, Sign::Positive)
-    }
-
-    fn validated(parameter: &'static str, spec: ScheduleSpec, sign: Sign) -> Result<Self, ParameterError> {
+        let spec = spec.into();
         let check_value = |v: f64| -> Result<(), ParameterError> {
             let (ok, expected) = match sign {
                 Sign::Any => (v.is_finite(), "finite values at every point"),
@@ -206,6 +186,23 @@ impl Schedule {
             }
         }
         Ok(Self { spec })
+    }
+
+    /// A temperature history in K: [`Schedule::new`] with the parameter name `"temperature"`
+    /// and [`Sign::Positive`]. A constant temperature is `Schedule::temperature(1673.0)`.
+    ///
+    /// # Errors
+    /// A [`ParameterError`] naming `temperature`, as for [`Schedule::new`].
+    ///
+    /// ```
+    /// use sinterdem::schedule::Schedule;
+    /// assert_eq!(Schedule::temperature(1673.0)?.value(1e3), 1673.0);
+    /// let err = Schedule::temperature(vec![(0.0, 1273.0), (60.0, -1.0)]).unwrap_err();
+    /// assert_eq!((err.parameter, err.value), ("temperature", -1.0));
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
+    pub fn temperature(spec: impl Into<ScheduleSpec>) -> Result<Self, ParameterError> {
+        Self::new("temperature", spec, Sign::Positive)
     }
 
     /// The validated specification.

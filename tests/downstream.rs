@@ -9,7 +9,7 @@ use sinterdem::neighbour::{Domain, VerletList};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{DynamicOptions, PairError, PairSetup, Sample, dynamic};
 use sinterdem::schedule::{Schedule, Sign};
-use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
+use sinterdem::solver::{Particles, Solver, SolverError, SolverParams, TimeStep};
 use sinterdem::stability::contact_critical_step;
 use sinterdem::{
     Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering,
@@ -455,6 +455,14 @@ fn particles_keep_the_callers_order_as_ids() {
     assert_eq!(p.in_caller_order(&z).unwrap().len(), count);
     let err = p.in_caller_order(&[1.0]).unwrap_err();
     assert_eq!(err.parameter, "values count");
+    // Ids set by hand must still be 0..n, each once.
+    let mut twice = Particles::new(sites, vec![DVec3::ZERO; count], radii, 2500.0, 1.0).unwrap();
+    twice.id[3] = 4;
+    let law = KelvinVoigt::new(KelvinVoigtParams::default()).unwrap();
+    match Solver::new(law, twice, domain, Vec::new(), params(1e-7)) {
+        Err(SolverError::Parameter(e)) => assert_eq!((e.parameter, e.value), ("particle id", 4.0)),
+        other => panic!("duplicate ids accepted: {:?}", other.map(|_| ())),
+    }
 }
 
 // ------------------------------------------------------------------------------------------

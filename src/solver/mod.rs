@@ -347,7 +347,8 @@ impl<L: ContactModel> Solver<L> {
     /// order does not change after this.
     ///
     /// # Errors
-    /// [`SolverError::Parameter`] for invalid settings, [`SolverError::Neighbour`] when the
+    /// [`SolverError::Parameter`] for invalid settings (also for particle ids that are not
+    /// `0..n` each once), [`SolverError::Neighbour`] when the
     /// neighbour search refuses the particles, [`SolverError::Unstable`] if the initial forces
     /// are not finite.
     pub fn new(
@@ -422,9 +423,19 @@ impl<L: ContactModel> Solver<L> {
         // keeps the caller's numbering. States are all default yet, so nothing to carry.
         let order = solver.list.cell_order().to_vec();
         solver.particles.permute(&order);
-        solver.index_by_id = vec![0; n];
+        solver.index_by_id = vec![u32::MAX; n];
         for (k, &id) in solver.particles.id.iter().enumerate() {
-            solver.index_by_id[id as usize] = k as u32;
+            match solver.index_by_id.get_mut(id as usize) {
+                Some(slot) if *slot == u32::MAX => *slot = k as u32,
+                _ => {
+                    return Err(ParameterError::new(
+                        "particle id",
+                        f64::from(id),
+                        "ids 0..n, each once (as Particles::new numbers them)",
+                    )
+                    .into());
+                }
+            }
         }
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
@@ -509,7 +520,8 @@ impl<L: ContactModel> Solver<L> {
         &self.domain
     }
 
-    /// The neighbour list (pairs and their periodic images).
+    /// The neighbour list (pairs and their periodic images). Its particle indices are the
+    /// solver's; [`particle_ids`](Self::particle_ids) maps them to the caller's.
     #[must_use]
     pub fn neighbour_list(&self) -> &VerletList {
         &self.list
