@@ -10,7 +10,6 @@
 //!
 //! Prints one line with the fields of `../shared/peers/run_lammps_packing.sh`.
 
-use glam::DVec3;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
@@ -89,14 +88,11 @@ fn run(args: &Args) -> Result<String, Box<dyn std::error::Error + Send + Sync>> 
         damping: Damping::PerUnitMass(2.0e4),
         no_tension: true,
     })?;
-    let params = SolverParams {
-        integrator: args.integrator,
-        time_step: TimeStep::Fixed(1.0e-6),
-        skin: 2.0e-4,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::constant(293.0)?,
-        box_control: None,
-    };
+    let mut params = SolverParams::default();
+    params.integrator = args.integrator;
+    params.time_step = TimeStep::Fixed(1.0e-6);
+    params.skin = 2.0e-4;
+    params.temperature = Schedule::constant(293.0)?;
     let domain = Domain::periodic_box(data.lo, data.hi)?;
     let mut solver = Solver::new(law, particles, domain, Vec::new(), params)?;
     let start = Instant::now();

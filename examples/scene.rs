@@ -63,14 +63,13 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
-    let params = SolverParams {
-        integrator: scene.integrator,
-        time_step: scene.time_step,
-        skin: scene.skin,
-        gravity: scene.gravity,
-        temperature: scene.temperature.clone(),
-        box_control: scene.box_control.clone(),
-    };
+    let mut params = SolverParams::default();
+    params.integrator = scene.integrator;
+    params.time_step = scene.time_step;
+    params.skin = scene.skin;
+    params.gravity = scene.gravity;
+    params.temperature = scene.temperature.clone();
+    params.box_control = scene.box_control.clone();
     let mut solver = Solver::new(law, particles, domain, walls, params).map_err(|e| e.to_string())?;
     let mut series =
         SeriesWriter::with_wall_names(create(&dir.join("series.csv"))?, &scene.wall_names()).map_err(io)?;

@@ -35,7 +35,8 @@
 //! ```
 //!
 //! The equations, units and sign conventions are in each law's documentation and in
-//! `docs/model.md`.
+//! `docs/model.md`. With the `serde` feature, the `spec` module reads laws, scenes and two-particle
+//! studies from files (the keys are in `docs/scenes.md` and `docs/pair.md`).
 
 pub mod error;
 pub mod geometry;
@@ -46,6 +47,8 @@ pub mod neighbour;
 pub mod pair;
 pub mod schedule;
 pub mod solver;
+#[cfg(feature = "serde")]
+pub mod spec;
 pub mod stability;
 
 pub use error::ParameterError;

@@ -9,6 +9,13 @@ use crate::error::{ParameterError, non_negative, positive, within};
 use crate::geometry::Kinematics;
 use crate::law::maxwell::MaxwellScheme;
 
+/// `k_n` in N/m of the default parameter sets ([`KelvinVoigtParams::default`],
+/// [`SinteringParams::default`]) and of the scene keys that default to them.
+pub const DEFAULT_STIFFNESS: f64 = 1.0e4;
+
+/// Damping ratio `xi` of [`KelvinVoigtParams::default`]'s dashpot: 70 % of critical damping.
+pub const DEFAULT_DAMPING_RATIO: f64 = 0.7;
+
 /// Normal spring stiffness `k_n`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -131,8 +138,8 @@ pub struct KelvinVoigtParams {
 impl Default for KelvinVoigtParams {
     fn default() -> Self {
         Self {
-            stiffness: Stiffness::Constant(1.0e4),
-            damping: Damping::Ratio(0.7),
+            stiffness: Stiffness::Constant(DEFAULT_STIFFNESS),
+            damping: Damping::Ratio(DEFAULT_DAMPING_RATIO),
             no_tension: true,
         }
     }
@@ -248,7 +255,7 @@ impl Default for SinteringParams {
     /// The illustrative parameter set of MODEL.md §7 with `k_n = 1e4 N/m`, exponential scheme.
     fn default() -> Self {
         Self {
-            stiffness: Stiffness::Constant(1.0e4),
+            stiffness: Stiffness::Constant(DEFAULT_STIFFNESS),
             scheme: MaxwellScheme::Exponential,
             elastic_damping: Damping::None,
             surface_energy: 2.0,

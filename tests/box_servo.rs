@@ -57,14 +57,13 @@ fn face_centred(n: usize, a: f64, jitter: f64, seed: u64) -> (Vec<DVec3>, Domain
 }
 
 fn params(dt: f64, skin: f64, servo: Option<BoxServo>) -> SolverParams {
-    SolverParams {
-        integrator: Integrator::PredictedVerlet,
-        time_step: TimeStep::Fixed(dt),
-        skin,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::constant(1673.0).unwrap(),
-        box_control: servo,
-    }
+    let mut p = SolverParams::default();
+    p.integrator = Integrator::PredictedVerlet;
+    p.time_step = TimeStep::Fixed(dt);
+    p.skin = skin;
+    p.temperature = Schedule::constant(1673.0).unwrap();
+    p.box_control = servo;
+    p
 }
 
 fn servo(stress: f64, gain: f64) -> BoxServo {

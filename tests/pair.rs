@@ -17,11 +17,9 @@
 //! `u_e/(2u)` (1.2e-3 at `a = 0.1 R` for equal spheres under 1 mN). So the tests compare
 //! [`Sample::neck_radius`] (from the total overlap, what the law uses) with the reference.
 
-mod common;
+#![cfg(feature = "serde")]
 
-#[allow(dead_code)] // the example's config: these tests use only part of it
-#[path = "../examples/support/sinter_config.rs"]
-mod sinter_config;
+mod common;
 
 use common::fit_slope;
 use sinterdem::integrate::Integrator;
@@ -29,6 +27,7 @@ use sinterdem::material::{Damping, SinteringRadius, Stiffness};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{DynamicOptions, PairSetup, QuasiStaticOptions, Sample, dynamic, quasi_static};
 use sinterdem::schedule::Schedule;
+use sinterdem::spec::{PairSpec, PairStudy};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering, SinteringParams};
 use std::path::PathBuf;
 
@@ -608,12 +607,26 @@ fn config_file(name: &str, text: &str) -> PathBuf {
     path
 }
 
+/// What a program reading the study at `path` does (the built-in default without one): TOML,
+/// then the library's checks, every message prefixed by the file.
+fn load_study(path: Option<&std::path::Path>) -> Result<PairStudy, String> {
+    let Some(path) = path else {
+        return PairSpec::default()
+            .build()
+            .map_err(|e| format!("built-in default: {e}"));
+    };
+    let source = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{source}: cannot read the config: {e}"))?;
+    let spec: PairSpec = toml::from_str(&text).map_err(|e| format!("{source}: {e}"))?;
+    spec.build().map_err(|e| format!("{source}: {e}"))
+}
+
 /// The error message of loading `text` as a config file.
 fn config_error(name: &str, text: &str) -> (PathBuf, String) {
     let path = config_file(name, text);
-    let message = match sinter_config::Config::load(Some(&path)) {
+    let message = match load_study(Some(&path)) {
         Ok(_) => panic!("{name}: the config was accepted:\n{text}"),
-        Err(sinter_config::ConfigError(m)) => m,
+        Err(m) => m,
     };
     std::fs::remove_file(&path).ok();
     (path, message)
@@ -630,8 +643,15 @@ fn assert_names(message: &str, parts: &[&str]) {
 
 #[test]
 fn config_default_and_issue_example_load() {
-    let default = sinter_config::Config::load(None).expect("built-in default");
-    assert!(default.laws().is_ok());
+    let default = load_study(None).expect("built-in default");
+    let (_, _, ramp) = default.laws();
+    assert_eq!(
+        ramp,
+        Some(Ramp::Time {
+            start: 1.0,
+            duration: 10.0
+        })
+    );
     // The example config of issue 3, key for key.
     let text = r#"
 [particles]
@@ -664,15 +684,16 @@ mass_scaling = 1.0
 tolerance = 1.0e-6
 "#;
     let path = config_file("issue", text);
-    let cfg = sinter_config::Config::load(Some(&path));
+    let cfg = load_study(Some(&path));
     std::fs::remove_file(&path).ok();
-    let cfg = cfg.map_err(|e| e.0).expect("the issue's example config");
+    let cfg = cfg.expect("the issue's example config");
     assert_eq!(cfg.setup().radii, [5.0e-6, 5.0e-6]);
     assert_eq!(cfg.temperature().value(900.0), 1423.0);
     assert_eq!(cfg.constant_load(), Some(0.0));
-    assert_eq!(cfg.model(), sinter_config::Model::QuasiStatic);
+    assert_eq!(cfg.model(), sinterdem::pair::Model::QuasiStatic);
     // No sintering start and no transition: the sintering law from the start.
-    assert!(cfg.laws().expect("laws").2.is_none());
+    assert!(cfg.laws().2.is_none());
+    assert_eq!(cfg.law().name(), "sintering");
 }
 
 #[test]
@@ -701,9 +722,9 @@ fn config_unknown_key_names_file_key_and_valid_keys() {
 #[test]
 fn config_missing_file_names_the_file() {
     let path = std::env::temp_dir().join(format!("sinterdem-pair-{}-absent.toml", std::process::id()));
-    let message = match sinter_config::Config::load(Some(&path)) {
+    let message = match load_study(Some(&path)) {
         Ok(_) => panic!("a missing file was accepted"),
-        Err(sinter_config::ConfigError(m)) => m,
+        Err(m) => m,
     };
     println!("missing file:\n{message}");
     assert_names(&message, &[&path.display().to_string(), "cannot read"]);

@@ -1,18 +1,16 @@
-//! Scenes of the `scene` example and the pieces they are made of: the scene files parse and
+//! Scenes and the pieces they are made of: the scene files parse (`sinterdem::spec`) and
 //! reject unknown keys, the packing generator reaches its fraction without overlaps above its
 //! tolerance and is deterministic, and the observers write well-formed CSV and VTU.
 
-#[path = "../examples/support/scene_config.rs"]
-mod scene_config;
+#![cfg(feature = "serde")]
 
 use glam::DVec3;
-use scene_config::{Scene, SceneLaw};
-use sinterdem::integrate::Integrator;
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::output::{SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::{Face, Packing, PackingError, PackingSpec, SizeDistribution};
 use sinterdem::solver::{Solver, SolverParams, TimeStep, WallMotion};
+use sinterdem::spec::{Law, Scene, SceneSpec};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 use std::path::Path;
 
@@ -28,18 +26,33 @@ fn shipped(name: &str) -> String {
     std::fs::read_to_string(scene_path(name)).unwrap()
 }
 
+/// What a program reading scene `text` from `source` does: TOML, then the library's checks,
+/// every message prefixed by the source.
+fn parse(text: &str, source: &str, default_name: &str) -> Result<Scene, String> {
+    let spec: SceneSpec = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
+    spec.build(default_name).map_err(|e| format!("{source}: {e}"))
+}
+
+/// [`parse`] of the file at `path`, named after it.
+fn load(path: &Path) -> Result<Scene, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the scene file: {e}", path.display()))?;
+    let stem = path.file_stem().unwrap().to_string_lossy();
+    parse(&text, &path.display().to_string(), &stem)
+}
+
 // ---------------------------------------------------------------------------------------------
 // Scene files.
 
 #[test]
 fn shipped_scenes_parse_and_choose_their_laws() {
     for name in SCENES {
-        let scene = Scene::load(&scene_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let scene = load(&scene_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(scene.name, name);
         assert!(scene.end_time > 0.0);
         let law = match (name, &scene.law) {
-            ("die_compaction", SceneLaw::KelvinVoigt(_)) => "kelvin-voigt",
-            ("hot_pressing" | "free_sintering", SceneLaw::Blend(_)) => "blend",
+            ("die_compaction", Law::KelvinVoigt(_)) => "kelvin-voigt",
+            ("hot_pressing" | "free_sintering", Law::Blend(_)) => "blend",
             (n, l) => panic!("{n}: unexpected law {}", l.name()),
         };
         assert_eq!(scene.law.name(), law);
@@ -48,15 +61,15 @@ fn shipped_scenes_parse_and_choose_their_laws() {
         assert!(columns.contains(&scene.chart.x));
         assert!(scene.chart.y.iter().all(|c| columns.contains(c)));
     }
-    let die = Scene::load(&scene_path("die_compaction")).unwrap();
+    let die = load(&scene_path("die_compaction")).unwrap();
     assert_eq!(die.walls.len(), 6);
     assert!(matches!(die.walls[5], (Face::ZMax, WallMotion::Velocity(v)) if v > 0.0));
-    let hot = Scene::load(&scene_path("hot_pressing")).unwrap();
+    let hot = load(&scene_path("hot_pressing")).unwrap();
     assert_eq!(hot.wall_names(), ["z_min", "z_max"]);
     assert!(matches!(&hot.walls[1].1, WallMotion::Servo { pressure, .. } if pressure.value(1.0) == 20e6));
     // Free sintering: a fully periodic box, no walls, the box servo pressing at 1 MPa and
     // then released to 0 Pa.
-    let free = Scene::load(&scene_path("free_sintering")).unwrap();
+    let free = load(&scene_path("free_sintering")).unwrap();
     assert!(free.walls.is_empty());
     assert_eq!(free.packing.periodic, [true; 3]);
     let servo = free.box_control.as_ref().expect("a box servo");
@@ -74,7 +87,7 @@ fn box_servo_keys_are_checked() {
              [process]\nend_time = 1e-3\n"
         )
     };
-    let ok = Scene::parse(&base("stress = 0.0\ngain = 1e-6"), "x.toml", "x").unwrap();
+    let ok = parse(&base("stress = 0.0\ngain = 1e-6"), "x.toml", "x").unwrap();
     let b = ok.box_control.unwrap();
     assert_eq!((b.gain, b.max_strain_per_step), (1e-6, 1e-5));
     let e = parse_err(&base("stress = 0.0"));
@@ -97,7 +110,7 @@ fn box_servo_keys_are_checked() {
 #[test]
 fn shipped_scenes_packings_generate() {
     for name in SCENES {
-        let scene = Scene::load(&scene_path(name)).unwrap();
+        let scene = load(&scene_path(name)).unwrap();
         let p = scene.packing.generate().unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(p.radii.len(), scene.packing.count);
         assert!((p.fraction() - scene.packing.fraction).abs() < 1e-12);
@@ -105,7 +118,7 @@ fn shipped_scenes_packings_generate() {
 }
 
 fn parse_err(text: &str) -> String {
-    Scene::parse(text, "test.toml", "test").unwrap_err().0
+    parse(text, "test.toml", "test").unwrap_err()
 }
 
 #[test]
@@ -221,7 +234,7 @@ fn inconsistent_scenes_are_rejected() {
         "{e}"
     );
     // A missing file.
-    let e = Scene::load(Path::new("no/such/scene.toml")).unwrap_err().0;
+    let e = load(Path::new("no/such/scene.toml")).unwrap_err();
     assert!(
         e.starts_with("no/such/scene.toml: cannot read the scene file"),
         "{e}"
@@ -416,17 +429,13 @@ fn small_run() -> Solver<KelvinVoigt> {
         p.face_wall(Face::ZMin, WallMotion::Fixed).unwrap(),
         p.face_wall(Face::ZMax, WallMotion::Velocity(0.5)).unwrap(),
     ];
-    let params = SolverParams {
-        integrator: Integrator::default(),
-        time_step: TimeStep::Auto {
-            safety: 0.5,
-            max: 1e-6,
-        },
-        skin: 2e-6,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::temperature(293.0).unwrap(),
-        box_control: None,
+    let mut params = SolverParams::default();
+    params.time_step = TimeStep::Auto {
+        safety: 0.5,
+        max: 1e-6,
     };
+    params.skin = 2e-6;
+    params.temperature = Schedule::temperature(293.0).unwrap();
     let law = KelvinVoigt::new(KelvinVoigtParams::default()).unwrap();
     Solver::new(
         law,

@@ -50,14 +50,12 @@ fn kv_with(stiffness: Stiffness, damping: Damping) -> KelvinVoigt {
 
 /// Solver settings: a fixed step `dt` (s), the given skin (m), no gravity, 293 K.
 fn params(integrator: Integrator, dt: f64, skin: f64) -> SolverParams {
-    SolverParams {
-        integrator,
-        time_step: TimeStep::Fixed(dt),
-        skin,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::constant(293.0).expect("valid temperature"),
-        box_control: None,
-    }
+    let mut p = SolverParams::default();
+    p.integrator = integrator;
+    p.time_step = TimeStep::Fixed(dt);
+    p.skin = skin;
+    p.temperature = Schedule::constant(293.0).expect("valid temperature");
+    p
 }
 
 /// Mass in kg of a sphere of radius `r` (m) and density `rho` (kg/m^3), as the crate computes

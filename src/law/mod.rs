@@ -6,13 +6,18 @@
 //! | [`Maxwell`] | `dF_M/dt = k_n (v - F_M/eta)`, constant `eta` | [`MaxwellState`] |
 //! | [`Sintering`] | `F = F_M - F_s`, `eta(a, T)` from grain-boundary diffusion | [`MaxwellState`] |
 //! | [`Blend`] | `F = (1 - w) F_A + w F_B`, smooth `w` in time or temperature | both states |
+//!
+//! [`Law`] holds any one of them chosen at run time and hands it to generic code as its own
+//! type ([`LawVisitor`]).
 
 pub mod blend;
+pub mod dispatch;
 pub mod kelvin_voigt;
 pub mod maxwell;
 pub mod sintering;
 
 pub use blend::{Blend, BlendState, Ramp, smoothstep};
+pub use dispatch::{Law, LawVisitor};
 pub use kelvin_voigt::KelvinVoigt;
 pub use maxwell::{Maxwell, MaxwellScheme, MaxwellState};
 pub use sintering::Sintering;

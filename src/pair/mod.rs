@@ -9,14 +9,17 @@
 //!   instant, with adaptive steps controlled to a relative tolerance;
 //! - [`exact`]: the closed-form neck growth of the purely viscous, quasi-static limit.
 //!
-//! Both solvers report every step as a [`Sample`] to an observer closure.
+//! Both solvers report every step as a [`Sample`] to an observer closure; [`Model`] names the
+//! two for a configuration.
 
 pub mod exact;
 
 mod dynamic;
+mod model;
 mod quasi_static;
 
 pub use dynamic::{DynamicOptions, dynamic};
+pub use model::Model;
 pub use quasi_static::{QuasiStaticOptions, quasi_static};
 
 use crate::error::{ParameterError, positive};

@@ -42,7 +42,7 @@ use crate::geometry::{Kinematics, Sphere, sphere_wall};
 use crate::integrate::Integrator;
 use crate::law::{ContactForce, ContactModel, Step};
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
-use crate::schedule::Schedule;
+use crate::schedule::{Schedule, ScheduleSpec};
 use crate::stability::{Instability, Symptom, contact_critical_step};
 use glam::DVec3;
 use thiserror::Error;
@@ -73,7 +73,18 @@ pub enum TimeStep {
 }
 
 /// Settings of a [`Solver`] beyond the law, the particles and the domain.
+///
+/// Start from the defaults and set what differs, so that a new setting does not break the
+/// code that builds these:
+///
+/// ```
+/// use sinterdem::solver::{SolverParams, TimeStep};
+/// let mut params = SolverParams::default();
+/// params.time_step = TimeStep::Fixed(1e-7);
+/// params.skin = 1e-4;
+/// ```
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct SolverParams {
     /// The particle integrator.
     pub integrator: Integrator,
@@ -87,6 +98,27 @@ pub struct SolverParams {
     pub temperature: Schedule,
     /// A stress-controlled periodic box (`None`: the domain stays as given).
     pub box_control: Option<BoxServo>,
+}
+
+impl Default for SolverParams {
+    /// The default integrator ([`Integrator::default`]); the automatic step at half the
+    /// critical step, at most 1 s; a skin of 2 um (a fifth of the 10 um radius of the
+    /// illustrative parameter set of `docs/model.md`: set it to a fraction of your largest
+    /// radius); no gravity; 293.15 K; no box servo.
+    fn default() -> Self {
+        Self {
+            integrator: Integrator::default(),
+            time_step: TimeStep::Auto {
+                safety: 0.5,
+                max: 1.0,
+            },
+            skin: 2e-6,
+            gravity: DVec3::ZERO,
+            temperature: Schedule::try_from(ScheduleSpec::Constant(293.15))
+                .expect("a finite constant is a valid schedule"),
+            box_control: None,
+        }
+    }
 }
 
 /// A stress-controlled periodic box: an isotropic strain rate that drives the mean normal

@@ -6,7 +6,6 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use sinterdem::integrate::Integrator;
 //! use sinterdem::neighbour::Domain;
 //! use sinterdem::schedule::Schedule;
 //! use sinterdem::solver::output::{SeriesWriter, write_vtu};
@@ -16,14 +15,10 @@
 //! let r = 1e-3;
 //! let x = vec![DVec3::ZERO, DVec3::new(2.0 * r - 1e-6, 0.0, 0.0)];
 //! let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![r; 2], 2500.0, 1.0)?;
-//! let params = SolverParams {
-//!     integrator: Integrator::default(),
-//!     time_step: TimeStep::Fixed(1e-6),
-//!     skin: 1e-4,
-//!     gravity: DVec3::ZERO,
-//!     temperature: Schedule::temperature(293.0)?,
-//!     box_control: None,
-//! };
+//! let mut params = SolverParams::default();
+//! params.time_step = TimeStep::Fixed(1e-6);
+//! params.skin = 1e-4;
+//! params.temperature = Schedule::temperature(293.0)?;
 //! let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
 //! let mut solver = Solver::new(law, particles, Domain::unbounded(), Vec::new(), params)?;
 //! let mut series = SeriesWriter::new(Vec::new(), &solver)?;

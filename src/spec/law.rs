@@ -1,0 +1,385 @@
+//! The `[law]` table: which law, and its parameters as TOML keys.
+
+use super::error::{SpecError, check};
+use crate::law::{Blend, KelvinVoigt, Law, Maxwell, MaxwellScheme, Ramp, Sintering};
+use crate::material::{
+    DEFAULT_DAMPING_RATIO, DEFAULT_STIFFNESS, Damping, KelvinVoigtParams, MaxwellParams, NeckLaw,
+    SinteringParams, SinteringRadius, Stiffness,
+};
+use serde::{Deserialize, Serialize};
+
+/// Which law a `[law]` table builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    /// `"kelvin-voigt"`: [`KelvinVoigt`] from `[law.kelvin_voigt]`.
+    KelvinVoigt,
+    /// `"maxwell"`: [`Maxwell`] from `[law.maxwell]`.
+    Maxwell,
+    /// `"sintering"`: [`Sintering`] from `[law.sintering]`.
+    Sintering,
+    /// `"blend"`: `Blend<KelvinVoigt, Sintering>` from `[law.kelvin_voigt]`,
+    /// `[law.sintering]` and `[law.blend]`.
+    Blend,
+}
+
+impl LawKind {
+    /// The kind as the file spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::KelvinVoigt => "kelvin-voigt",
+            Self::Maxwell => "maxwell",
+            Self::Sintering => "sintering",
+            Self::Blend => "blend",
+        }
+    }
+}
+
+/// The `[law]` table: a `kind` and the sub-tables that kind reads; a sub-table the kind does
+/// not read is an error, a missing one takes its defaults (`[law.blend]` and the Maxwell
+/// viscosity have none).
+///
+/// ```
+/// use sinterdem::spec::{LawKind, LawSpec, MaxwellTable};
+/// assert_eq!(LawSpec::new(LawKind::Sintering).build()?.name(), "sintering");
+/// let mut maxwell = LawSpec::new(LawKind::Maxwell);
+/// let err = maxwell.build().unwrap_err();
+/// assert_eq!(err.to_string(), "[law.maxwell] viscosity is missing: it is required with kind = \"maxwell\"");
+/// maxwell.maxwell = Some(MaxwellTable { viscosity: Some(1e3), ..MaxwellTable::default() });
+/// assert_eq!(maxwell.build()?.name(), "maxwell");
+/// # Ok::<(), sinterdem::spec::SpecError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// Which law.
+    pub kind: LawKind,
+    /// `[law.kelvin_voigt]`, kinds `kelvin-voigt` and `blend`.
+    pub kelvin_voigt: Option<KelvinVoigtTable>,
+    /// `[law.maxwell]`, kind `maxwell`.
+    pub maxwell: Option<MaxwellTable>,
+    /// `[law.sintering]`, kinds `sintering` and `blend`.
+    pub sintering: Option<SinteringTable>,
+    /// `[law.blend]`, kind `blend` (required there).
+    pub blend: Option<BlendTable>,
+}
+
+impl LawSpec {
+    /// A spec of `kind` with every sub-table at its defaults.
+    #[must_use]
+    pub fn new(kind: LawKind) -> Self {
+        Self {
+            kind,
+            kelvin_voigt: None,
+            maxwell: None,
+            sintering: None,
+            blend: None,
+        }
+    }
+
+    /// Checks every key the kind reads and builds the law.
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming `[law.<table>]`, the key, the value and the valid range; or a
+    /// sub-table the kind does not use; or a missing `[law.blend]` or Maxwell viscosity.
+    pub fn build(&self) -> Result<Law, SpecError> {
+        let why = format!("with kind = {:?}", self.kind.name());
+        let uses = |kinds: &[LawKind]| kinds.contains(&self.kind);
+        let tables = [
+            (
+                KelvinVoigtTable::PATH,
+                self.kelvin_voigt.is_some(),
+                uses(&[LawKind::KelvinVoigt, LawKind::Blend]),
+            ),
+            (
+                MaxwellTable::PATH,
+                self.maxwell.is_some(),
+                uses(&[LawKind::Maxwell]),
+            ),
+            (
+                SinteringTable::PATH,
+                self.sintering.is_some(),
+                uses(&[LawKind::Sintering, LawKind::Blend]),
+            ),
+            (BlendTable::PATH, self.blend.is_some(), uses(&[LawKind::Blend])),
+        ];
+        if let Some((table, ..)) = tables.iter().find(|(_, given, used)| *given && !used) {
+            return Err(SpecError::unused(table, None, why));
+        }
+        let kelvin_voigt = || self.kelvin_voigt.clone().unwrap_or_default().build();
+        let sintering = || self.sintering.clone().unwrap_or_default().build();
+        Ok(match self.kind {
+            LawKind::KelvinVoigt => Law::KelvinVoigt(kelvin_voigt()?),
+            LawKind::Maxwell => Law::Maxwell(self.maxwell.clone().unwrap_or_default().build()?),
+            LawKind::Sintering => Law::Sintering(sintering()?),
+            LawKind::Blend => {
+                let (first, second) = (kelvin_voigt()?, sintering()?);
+                let blend = self
+                    .blend
+                    .as_ref()
+                    .ok_or_else(|| SpecError::missing(BlendTable::PATH, None, why))?;
+                Law::Blend(blend.build(first, second)?)
+            }
+        })
+    }
+}
+
+/// `[law.kelvin_voigt]`: the compaction law, without tension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct KelvinVoigtTable {
+    /// `stiffness`: `k_n`, N/m.
+    pub stiffness: f64,
+    /// `damping_ratio`: `xi`, so that `c_n = 2 xi sqrt(m* k_n)`.
+    pub damping_ratio: f64,
+}
+
+impl Default for KelvinVoigtTable {
+    /// [`KelvinVoigtParams::default`]'s values.
+    fn default() -> Self {
+        Self {
+            stiffness: DEFAULT_STIFFNESS,
+            damping_ratio: DEFAULT_DAMPING_RATIO,
+        }
+    }
+}
+
+impl KelvinVoigtTable {
+    /// The key path of the table.
+    pub const PATH: &'static str = "law.kelvin_voigt";
+
+    /// The library parameters these keys set.
+    #[must_use]
+    pub fn params(&self) -> KelvinVoigtParams {
+        KelvinVoigtParams {
+            stiffness: Stiffness::Constant(self.stiffness),
+            damping: Damping::Ratio(self.damping_ratio),
+            no_tension: true,
+        }
+    }
+
+    /// Checks the keys and builds the law.
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming `[law.kelvin_voigt]` and the key.
+    pub fn build(&self) -> Result<KelvinVoigt, SpecError> {
+        KelvinVoigt::new(self.params()).map_err(|e| SpecError::parameter(Self::PATH, e))
+    }
+}
+
+/// `[law.maxwell]`: a spring in series with a dashpot of constant viscosity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaxwellTable {
+    /// `stiffness`: `k_n` of the series spring, N/m.
+    pub stiffness: f64,
+    /// `viscosity`: `eta` of the dashpot, N s/m (`inf` for a spring); required.
+    pub viscosity: Option<f64>,
+    /// `scheme`: the update of the Maxwell state.
+    pub scheme: MaxwellScheme,
+    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate.
+    pub elastic_damping_ratio: f64,
+}
+
+impl Default for MaxwellTable {
+    /// The defaults of [`SinteringTable`] for the keys the two share; no viscosity.
+    fn default() -> Self {
+        let s = SinteringTable::default();
+        Self {
+            stiffness: s.stiffness,
+            viscosity: None,
+            scheme: s.scheme,
+            elastic_damping_ratio: s.elastic_damping_ratio,
+        }
+    }
+}
+
+impl MaxwellTable {
+    /// The key path of the table.
+    pub const PATH: &'static str = "law.maxwell";
+
+    /// Checks the keys and builds the law.
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming `[law.maxwell]` and the key; the viscosity is required.
+    pub fn build(&self) -> Result<Maxwell, SpecError> {
+        let why = format!("with kind = {:?}", LawKind::Maxwell.name());
+        let viscosity = self
+            .viscosity
+            .ok_or_else(|| SpecError::missing(Self::PATH, Some("viscosity"), why))?;
+        let elastic_damping = elastic_damping(Self::PATH, self.elastic_damping_ratio)?;
+        Maxwell::new(MaxwellParams {
+            stiffness: Stiffness::Constant(self.stiffness),
+            viscosity,
+            scheme: self.scheme,
+            elastic_damping,
+        })
+        .map_err(|e| SpecError::parameter(Self::PATH, e))
+    }
+}
+
+/// `[law.sintering]`: the sintering law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SinteringTable {
+    /// `stiffness`: `k_n` of the Maxwell spring, N/m.
+    pub stiffness: f64,
+    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate.
+    pub elastic_damping_ratio: f64,
+    /// `scheme`: the update of the Maxwell state.
+    pub scheme: MaxwellScheme,
+    /// `surface_energy`: `gamma_s`, J/m^2.
+    pub surface_energy: f64,
+    /// `dihedral_angle`: `psi`, degrees.
+    pub dihedral_angle: f64,
+    /// `atomic_volume`: `Omega`, m^3.
+    pub atomic_volume: f64,
+    /// `boundary_diffusion`: `delta_b D_0b`, m^3/s.
+    pub boundary_diffusion: f64,
+    /// `activation_energy`: `Q`, J/mol.
+    pub activation_energy: f64,
+    /// `time_scale`: factor on `D_eff`.
+    pub time_scale: f64,
+    /// `neck_law`: the neck radius from the overlap.
+    pub neck_law: NeckLaw,
+    /// `sintering_radius`: `R_s` of the driving force.
+    pub sintering_radius: SinteringRadius,
+}
+
+impl Default for SinteringTable {
+    /// [`SinteringParams::default`]'s values, the elastic dashpot off.
+    fn default() -> Self {
+        let p = SinteringParams::default();
+        Self {
+            stiffness: DEFAULT_STIFFNESS,
+            elastic_damping_ratio: 0.0,
+            scheme: p.scheme,
+            surface_energy: p.surface_energy,
+            dihedral_angle: p.dihedral_angle,
+            atomic_volume: p.atomic_volume,
+            boundary_diffusion: p.boundary_diffusion,
+            activation_energy: p.activation_energy,
+            time_scale: p.time_scale,
+            neck_law: p.neck_law,
+            sintering_radius: p.sintering_radius,
+        }
+    }
+}
+
+impl SinteringTable {
+    /// The key path of the table.
+    pub const PATH: &'static str = "law.sintering";
+
+    /// The library parameters these keys set.
+    #[must_use]
+    pub fn params(&self) -> SinteringParams {
+        SinteringParams {
+            stiffness: Stiffness::Constant(self.stiffness),
+            scheme: self.scheme,
+            elastic_damping: Damping::Ratio(self.elastic_damping_ratio),
+            surface_energy: self.surface_energy,
+            dihedral_angle: self.dihedral_angle,
+            sintering_radius: self.sintering_radius,
+            neck_law: self.neck_law,
+            atomic_volume: self.atomic_volume,
+            boundary_diffusion: self.boundary_diffusion,
+            activation_energy: self.activation_energy,
+            time_scale: self.time_scale,
+        }
+    }
+
+    /// Checks the keys and builds the law.
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming `[law.sintering]` and the key.
+    pub fn build(&self) -> Result<Sintering, SpecError> {
+        let params = self.params();
+        // The spring first, as the library checks it, then the dashpot under its own key.
+        params
+            .stiffness
+            .validate()
+            .map_err(|e| SpecError::parameter(Self::PATH, e))?;
+        elastic_damping(Self::PATH, self.elastic_damping_ratio)?;
+        Sintering::new(params).map_err(|e| SpecError::parameter(Self::PATH, e))
+    }
+}
+
+/// The elastic-rate dashpot of a Maxwell branch, checked under its key
+/// `elastic_damping_ratio` (the library checks it as a `damping_ratio`).
+fn elastic_damping(table: &str, ratio: f64) -> Result<Damping, SpecError> {
+    let damping = Damping::Ratio(ratio);
+    damping
+        .validate()
+        .map_err(|e| SpecError::parameter_as(table, "elastic_damping_ratio", e))?;
+    Ok(damping)
+}
+
+/// What the blend's ramp runs in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RampKind {
+    /// `"time"`: `start` and `width` in s.
+    #[default]
+    Time,
+    /// `"temperature"`: `start` and `width` in K.
+    Temperature,
+}
+
+/// `[law.blend]`: when the sintering law takes over from the compaction law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlendTable {
+    /// `ramp`: what the ramp runs in.
+    #[serde(default)]
+    pub ramp: RampKind,
+    /// `start`: where the ramp starts, s or K; required.
+    pub start: f64,
+    /// `width`: the ramp's length, s or K; 0 is the sharp switch.
+    #[serde(default)]
+    pub width: f64,
+}
+
+impl BlendTable {
+    /// The key path of the table.
+    pub const PATH: &'static str = "law.blend";
+
+    /// The library's ramp of these keys.
+    ///
+    /// # Errors
+    /// A [`SpecError`] naming `[law.blend]` and `start` or `width`.
+    pub fn ramp(&self) -> Result<Ramp, SpecError> {
+        // One key, `width`, for the library's `duration` or `span`.
+        let width = check(
+            Self::PATH,
+            "width",
+            self.width,
+            |v| v >= 0.0,
+            "a finite value >= 0",
+        )?;
+        let ramp = match self.ramp {
+            RampKind::Time => Ramp::Time {
+                start: self.start,
+                duration: width,
+            },
+            RampKind::Temperature => Ramp::Temperature {
+                start: self.start,
+                span: width,
+            },
+        };
+        ramp.validate().map_err(|e| SpecError::parameter(Self::PATH, e))?;
+        Ok(ramp)
+    }
+
+    /// The blend of `first` into `second` along [`ramp`](Self::ramp).
+    ///
+    /// # Errors
+    /// As [`ramp`](Self::ramp).
+    pub fn build(
+        &self,
+        first: KelvinVoigt,
+        second: Sintering,
+    ) -> Result<Blend<KelvinVoigt, Sintering>, SpecError> {
+        Blend::new(first, second, self.ramp()?).map_err(|e| SpecError::parameter(Self::PATH, e))
+    }
+}
