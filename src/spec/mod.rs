@@ -76,17 +76,18 @@
 
 mod error;
 mod law;
+mod packing;
 mod pair;
 mod scene;
+mod walls;
 
 pub use crate::law::{Law, LawVisitor};
 pub use error::SpecError;
 pub use law::{BlendTable, KelvinVoigtTable, LawKind, LawSpec, MaxwellTable, RampKind, SinteringTable};
+pub use packing::{PackingTable, SizesKind};
 pub use pair::{PAIR_STIFFNESS, PairContact, PairNumerics, PairParticles, PairProcess, PairSpec, PairStudy};
-pub use scene::{
-    BoxTable, ChartSpec, MaterialTable, MotionKind, NumericsTable, OutputTable, PackingTable, ProcessTable,
-    Scene, SceneSpec, SizesKind, WallTable, WallsTable,
-};
+pub use scene::{ChartSpec, MaterialTable, NumericsTable, OutputTable, ProcessTable, Scene, SceneSpec};
+pub use walls::{BoxTable, MotionKind, WallTable, WallsTable};
 
 /// Solid density of the illustrative parameter set of `docs/model.md`, kg/m^3: the default
 /// `[material] density` of a scene and `[particles] density` of a pair study.
