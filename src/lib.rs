@@ -35,10 +35,11 @@
 //! ```
 //!
 //! The equations, units and sign conventions are in each law's documentation and in
-//! `docs/model.md`. [`reference`](mod@reference) holds the exact solutions the laws are tested against (a
-//! Kelvin-Voigt collision, the Maxwell element's relaxation and creep), the model's
+//! `docs/model.md`. [`reference`](mod@reference) holds the exact solutions the laws are tested
+//! against (a Kelvin-Voigt collision, the Maxwell element's relaxation and creep), the model's
 //! illustrative parameter set and [`reference::check_contract`], the conformance suite a new
-//! law runs in its own tests.
+//! law runs in its own tests. With the `serde` feature, the `spec` module reads laws, scenes
+//! and two-particle studies from files (the keys are in `docs/scenes.md` and `docs/pair.md`).
 
 pub mod error;
 pub mod geometry;
@@ -50,6 +51,8 @@ pub mod pair;
 pub mod reference;
 pub mod schedule;
 pub mod solver;
+#[cfg(feature = "serde")]
+pub mod spec;
 pub mod stability;
 
 pub use error::ParameterError;

@@ -268,14 +268,12 @@ fn head_on<L: ContactModel>(law: L, dt: f64) -> Solver<L> {
 }
 
 fn params(dt: f64) -> SolverParams {
-    SolverParams {
-        integrator: Integrator::PredictedVerlet,
-        time_step: TimeStep::Fixed(dt),
-        skin: 1e-5,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::temperature(293.0).unwrap(),
-        box_control: None,
-    }
+    let mut p = SolverParams::default();
+    p.integrator = Integrator::PredictedVerlet;
+    p.time_step = TimeStep::Fixed(dt);
+    p.skin = 1e-5;
+    p.temperature = Schedule::temperature(293.0).unwrap();
+    p
 }
 
 /// Runs `steps` and returns the largest `|balance - balance(0)| / balance(0)` and the largest

@@ -22,7 +22,6 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::pair::{DynamicOptions, PairSetup, Sample, dynamic};
-use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{
@@ -51,14 +50,12 @@ fn kv_with(stiffness: Stiffness, damping: Damping) -> KelvinVoigt {
 
 /// Solver settings: a fixed step `dt` (s), the given skin (m), no gravity, 293 K.
 fn params(integrator: Integrator, dt: f64, skin: f64) -> SolverParams {
-    SolverParams {
-        integrator,
-        time_step: TimeStep::Fixed(dt),
-        skin,
-        gravity: DVec3::ZERO,
-        temperature: Schedule::temperature(293.0).expect("valid temperature"),
-        box_control: None,
-    }
+    let mut p = SolverParams::default();
+    p.integrator = integrator;
+    p.time_step = TimeStep::Fixed(dt);
+    p.skin = skin;
+    p.temperature = Schedule::temperature(293.0).expect("valid temperature");
+    p
 }
 
 /// Mass in kg of a sphere of radius `r` (m) and density `rho` (kg/m^3), as the crate computes
@@ -447,7 +444,7 @@ fn results_do_not_depend_on_the_thread_count() {
     let n = [17, 17, 17];
     let spacing = 0.995 * 2.0 * r;
     let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = SplitMix64::new(5);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
     let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
