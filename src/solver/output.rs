@@ -141,38 +141,218 @@ impl SeriesRecord {
         }
     }
 
-    /// The value of the CSV column `name` (see [`SeriesWriter::columns`]); wall columns are
-    /// `<wall name>_force`, `_pressure` and `_position` with the names the writer was given.
+    /// The value of the CSV column `name` (see [`columns`]); wall columns are
+    /// `<wall name>_<suffix>` ([`WALL_SERIES`]) with the names the writer was given.
     #[must_use]
     pub fn value(&self, name: &str, wall_names: &[String]) -> Option<f64> {
-        let v = match name {
-            "time" => self.time,
-            "step" => self.step as f64,
-            "dt" => self.dt,
-            "kinetic_energy" => self.kinetic_energy,
-            "elastic_energy" => self.elastic_energy,
-            "potential_energy" => self.potential_energy,
-            "dissipated_energy" => self.dissipated_energy,
-            "wall_work" => self.wall_work,
-            "coordination" => self.coordination,
-            "relative_density" => self.relative_density,
-            "mean_neck_radius" => self.mean_neck_radius,
-            "mean_overlap" => self.mean_overlap,
-            "temperature" => self.temperature,
-            "mean_stress" => self.mean_stress,
-            _ => {
-                return wall_names.iter().zip(&self.walls).find_map(|(w, r)| {
-                    let rest = name.strip_prefix(w.as_str())?;
-                    match rest {
-                        "_force" => Some(r.force),
-                        "_pressure" => Some(r.pressure),
-                        "_position" => Some(r.position),
-                        _ => None,
-                    }
-                });
-            }
+        match find(name, wall_names)? {
+            Found::Series(c) => Some((c.get)(self)),
+            Found::Wall(k, c) => self.walls.get(k).map(c.get),
+        }
+    }
+}
+
+/// How a column's values are printed in the CSV.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    /// `{:.N e}`: N digits after the point, exponent without padding (`1.500000000e-5`).
+    Scientific(usize),
+    /// `{:.N}`: N digits after the point (`1673.000000`).
+    Fixed(usize),
+    /// A whole number (`42`).
+    Integer,
+}
+
+impl Format {
+    fn write(self, out: &mut String, v: f64) {
+        let _ = match self {
+            Self::Scientific(p) => write!(out, "{v:.p$e}"),
+            Self::Fixed(p) => write!(out, "{v:.p$}"),
+            // The only integer column is the step count, exact in an f64 below 2^53.
+            Self::Integer => write!(out, "{}", v as u64),
         };
-        Some(v)
+    }
+}
+
+/// One column of the series: its CSV name, SI unit, meaning, CSV number format and how it is
+/// read off a `R` ([`SeriesRecord`] for [`SERIES`], [`WallRecord`] for [`WALL_SERIES`]).
+///
+/// The tables are the one place a column is declared: the CSV header ([`columns`]), the rows
+/// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`unit`]) all come from them.
+/// Adding a column is a row in the table plus the [`SeriesRecord`] field it reads (filled in
+/// [`SeriesRecord::of`]).
+#[derive(Debug)]
+pub struct Column<R> {
+    /// CSV name; for a wall column the suffix after `<wall name>_`.
+    pub name: &'static str,
+    /// SI unit (empty: a count or a ratio).
+    pub unit: &'static str,
+    /// What the column holds.
+    pub description: &'static str,
+    format: Format,
+    get: fn(&R) -> f64,
+}
+
+/// The series columns before the wall columns, in CSV order.
+pub const SERIES: [Column<SeriesRecord>; 14] = [
+    Column {
+        name: "time",
+        unit: "s",
+        description: "time",
+        format: Format::Scientific(12),
+        get: |r| r.time,
+    },
+    Column {
+        name: "step",
+        unit: "",
+        description: "steps taken",
+        format: Format::Integer,
+        get: |r| r.step as f64,
+    },
+    Column {
+        name: "dt",
+        unit: "s",
+        description: "the step the next step will take",
+        format: Format::Scientific(6),
+        get: |r| r.dt,
+    },
+    Column {
+        name: "kinetic_energy",
+        unit: "J",
+        description: "kinetic energy",
+        format: Format::Scientific(9),
+        get: |r| r.kinetic_energy,
+    },
+    Column {
+        name: "elastic_energy",
+        unit: "J",
+        description: "elastic energy in the contacts",
+        format: Format::Scientific(9),
+        get: |r| r.elastic_energy,
+    },
+    Column {
+        name: "potential_energy",
+        unit: "J",
+        description: "potential energy in gravity",
+        format: Format::Scientific(9),
+        get: |r| r.potential_energy,
+    },
+    Column {
+        name: "dissipated_energy",
+        unit: "J",
+        description: "energy dissipated in the contacts so far",
+        format: Format::Scientific(9),
+        get: |r| r.dissipated_energy,
+    },
+    Column {
+        name: "wall_work",
+        unit: "J",
+        description: "work done on the particles by the walls so far",
+        format: Format::Scientific(9),
+        get: |r| r.wall_work,
+    },
+    Column {
+        name: "coordination",
+        unit: "",
+        description: "mean particle-particle contacts per particle",
+        format: Format::Fixed(6),
+        get: |r| r.coordination,
+    },
+    Column {
+        name: "relative_density",
+        unit: "",
+        description: "particle volume over the volume between the walls",
+        format: Format::Fixed(9),
+        get: |r| r.relative_density,
+    },
+    Column {
+        name: "mean_neck_radius",
+        unit: "m",
+        description: "mean neck radius of the particle-particle contacts",
+        format: Format::Scientific(9),
+        get: |r| r.mean_neck_radius,
+    },
+    Column {
+        name: "mean_overlap",
+        unit: "m",
+        description: "mean overlap of the particle-particle contacts",
+        format: Format::Scientific(9),
+        get: |r| r.mean_overlap,
+    },
+    Column {
+        name: "temperature",
+        unit: "K",
+        description: "temperature",
+        format: Format::Fixed(6),
+        get: |r| r.temperature,
+    },
+    Column {
+        name: "mean_stress",
+        unit: "Pa",
+        description: "mean normal stress of the particle-particle contacts, compression positive",
+        format: Format::Scientific(9),
+        get: |r| r.mean_stress,
+    },
+];
+
+/// The columns of each wall, in CSV order; named `<wall name>_<name>`.
+pub const WALL_SERIES: [Column<WallRecord>; 3] = [
+    Column {
+        name: "force",
+        unit: "N",
+        description: "push of the particles on the wall, compression positive",
+        format: Format::Scientific(9),
+        get: |w| w.force,
+    },
+    Column {
+        name: "pressure",
+        unit: "Pa",
+        description: "pressure on the wall: the push over its current face area",
+        format: Format::Scientific(9),
+        get: |w| w.pressure,
+    },
+    Column {
+        name: "position",
+        unit: "m",
+        description: "position of the wall along its axis",
+        format: Format::Scientific(12),
+        get: |w| w.position,
+    },
+];
+
+/// A column found by name: a series column, or wall `k`'s column.
+enum Found {
+    Series(&'static Column<SeriesRecord>),
+    Wall(usize, &'static Column<WallRecord>),
+}
+
+/// The column `name` of a series with walls named `wall_names`.
+fn find<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<Found> {
+    if let Some(c) = SERIES.iter().find(|c| c.name == name) {
+        return Some(Found::Series(c));
+    }
+    wall_names.iter().enumerate().find_map(|(k, w)| {
+        let suffix = name.strip_prefix(w.as_ref())?.strip_prefix('_')?;
+        let c = WALL_SERIES.iter().find(|c| c.name == suffix)?;
+        Some(Found::Wall(k, c))
+    })
+}
+
+/// The SI unit of the column `name` of a series with walls named `wall_names` (`""` for a
+/// count or a ratio), for labelling a chart's axes; `None` for no such column.
+///
+/// ```
+/// use sinterdem::solver::output::unit;
+/// assert_eq!(unit("mean_stress", &["punch"]), Some("Pa"));
+/// assert_eq!(unit("punch_position", &["punch"]), Some("m"));
+/// assert_eq!(unit("coordination", &["punch"]), Some(""));
+/// assert_eq!(unit("die_force", &["punch"]), None);
+/// ```
+#[must_use]
+pub fn unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'static str> {
+    match find(name, wall_names)? {
+        Found::Series(c) => Some(c.unit),
+        Found::Wall(_, c) => Some(c.unit),
     }
 }
 
@@ -215,33 +395,12 @@ fn mean_overlap<L: ContactModel>(solver: &Solver<L>) -> f64 {
     if count == 0 { 0.0 } else { sum / count as f64 }
 }
 
-/// The columns before the wall columns, in order.
-const COLUMNS: [&str; 14] = [
-    "time",
-    "step",
-    "dt",
-    "kinetic_energy",
-    "elastic_energy",
-    "potential_energy",
-    "dissipated_energy",
-    "wall_work",
-    "coordination",
-    "relative_density",
-    "mean_neck_radius",
-    "mean_overlap",
-    "temperature",
-    "mean_stress",
-];
-
 /// A CSV time series of a run: a header, then one row per [`record`](Self::record).
 ///
-/// Columns (SI units): `time` (s), `step`, `dt` (s), `kinetic_energy`, `elastic_energy`,
-/// `potential_energy`, `dissipated_energy`, `wall_work` (J), `coordination` (mean contacts per
-/// particle), `relative_density`, `mean_neck_radius` (m), `mean_overlap` (m), `temperature`
-/// (K), `mean_stress` (Pa, [`Solver::mean_stress`], compression positive), then for each wall `<name>_force` (N, the particles' push, compression positive),
-/// `<name>_pressure` (Pa) and `<name>_position` (m). Walls are named `wall0`, `wall1`, ...
-/// unless [`with_wall_names`](Self::with_wall_names) names them. The ratio
-/// `kinetic_energy / elastic_energy` is the quasi-static monitor of a mass-scaled run.
+/// Columns: [`SERIES`], then [`WALL_SERIES`] for each wall, named `<wall name>_force` etc.
+/// Walls are named `wall0`, `wall1`, ... unless [`with_wall_names`](Self::with_wall_names)
+/// names them. The ratio `kinetic_energy / elastic_energy` is the quasi-static monitor of a
+/// mass-scaled run.
 #[derive(Debug)]
 pub struct SeriesWriter<W: Write> {
     out: W,
@@ -325,26 +484,17 @@ impl<W: Write> SeriesWriter<W> {
         }
         let l = &mut self.line;
         l.clear();
-        let _ = write!(
-            l,
-            "{:.12e},{},{:.6e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6},{:.9},{:.9e},{:.9e},{:.6},{:.9e}",
-            r.time,
-            r.step,
-            r.dt,
-            r.kinetic_energy,
-            r.elastic_energy,
-            r.potential_energy,
-            r.dissipated_energy,
-            r.wall_work,
-            r.coordination,
-            r.relative_density,
-            r.mean_neck_radius,
-            r.mean_overlap,
-            r.temperature,
-            r.mean_stress
-        );
+        for (k, c) in SERIES.iter().enumerate() {
+            if k > 0 {
+                l.push(',');
+            }
+            c.format.write(l, (c.get)(r));
+        }
         for w in &r.walls {
-            let _ = write!(l, ",{:.9e},{:.9e},{:.12e}", w.force, w.pressure, w.position);
+            for c in &WALL_SERIES {
+                l.push(',');
+                c.format.write(l, (c.get)(w));
+            }
         }
         l.push('\n');
         self.out.write_all(l.as_bytes())?;
@@ -372,14 +522,14 @@ impl<W: Write> SeriesWriter<W> {
     }
 }
 
-/// The CSV columns of a series with walls named `wall_names`: the 14 fixed columns (see
-/// [`SeriesWriter`]), then `<name>_force`, `<name>_pressure` and `<name>_position` per wall.
+/// The CSV columns of a series with walls named `wall_names`: the [`SERIES`] names, then
+/// `<name>_force`, `<name>_pressure` and `<name>_position` ([`WALL_SERIES`]) per wall.
 #[must_use]
 pub fn columns<S: AsRef<str>>(wall_names: &[S]) -> Vec<String> {
-    let mut c: Vec<String> = COLUMNS.iter().map(|s| (*s).to_owned()).collect();
+    let mut c: Vec<String> = SERIES.iter().map(|c| c.name.to_owned()).collect();
     for w in wall_names {
-        for q in ["force", "pressure", "position"] {
-            c.push(format!("{}_{q}", w.as_ref()));
+        for q in &WALL_SERIES {
+            c.push(format!("{}_{}", w.as_ref(), q.name));
         }
     }
     c
@@ -409,10 +559,9 @@ pub struct Frame<'a> {
 /// Writes the particles of `solver` as a VTK XML unstructured grid (`.vtu`, ASCII), one
 /// `VTK_VERTEX` cell per particle, in the solver's particle order.
 ///
-/// Point data: `radius` (m), `velocity` (m/s), `force` (N), `coordination` (contacts),
-/// `neck_radius` (m, the mean over the particle's contacts, [`Solver::per_particle_contacts`])
-/// and `id` (the particle's index in the order it was given to the solver); field data
-/// `TimeValue` (s). In ParaView, a Glyph filter with a sphere glyph scaled by `radius`
+/// Point data: every [`POINT_DATA`] array (`neck_radius` is the mean over the particle's
+/// contacts, [`Solver::per_particle_contacts`]; `id` the particle's index in the order it was
+/// given to the solver); field data `TimeValue` (s). In ParaView, a Glyph filter with a sphere glyph scaled by `radius`
 /// (scale factor 2, the sphere source's radius being 0.5) draws the spheres.
 ///
 /// # Errors
@@ -435,27 +584,112 @@ pub fn write_vtu<L: ContactModel, W: Write>(out: W, solver: &Solver<L>) -> io::R
     )
 }
 
+/// One particle's values of a [`PointColumn`], as [`Frame`] holds them.
+#[derive(Debug, Clone, Copy)]
+enum Values<'a> {
+    /// Written as VTK `Float64`.
+    Float(&'a [f64]),
+    /// Written as a three-component VTK `Float64`.
+    Vector(&'a [DVec3]),
+    /// Written as VTK `Int32`.
+    Count(&'a [u32]),
+    /// Written as VTK `Int64`.
+    Index(&'a [u32]),
+}
+
+impl Values<'_> {
+    fn len(self) -> usize {
+        match self {
+            Self::Float(v) => v.len(),
+            Self::Vector(v) => v.len(),
+            Self::Count(v) | Self::Index(v) => v.len(),
+        }
+    }
+}
+
+/// One per-particle array of a snapshot's point data: its VTK name, SI unit, meaning, and
+/// where a [`Frame`] holds it. [`POINT_DATA`] is the one place the arrays are declared;
+/// [`write_vtu_frame`] writes them in its order.
+#[derive(Debug)]
+pub struct PointColumn {
+    /// VTK array name.
+    pub name: &'static str,
+    /// SI unit (empty: a count or an index).
+    pub unit: &'static str,
+    /// What the array holds.
+    pub description: &'static str,
+    /// Whether every frame carries it (else an empty slice leaves it out).
+    pub required: bool,
+    get: for<'a> fn(&Frame<'a>) -> Values<'a>,
+}
+
+/// The point data of a snapshot, in file order.
+///
+/// The particle's identity, `id`, is the caller's numbering of the particles (the order they
+/// were given to the solver in), so ParaView can follow a particle across snapshots although
+/// the solver keeps them in cell order.
+pub const POINT_DATA: [PointColumn; 6] = [
+    PointColumn {
+        name: "radius",
+        unit: "m",
+        description: "radius",
+        required: true,
+        get: |f| Values::Float(f.radii),
+    },
+    PointColumn {
+        name: "velocity",
+        unit: "m/s",
+        description: "velocity",
+        required: true,
+        get: |f| Values::Vector(f.velocities),
+    },
+    PointColumn {
+        name: "force",
+        unit: "N",
+        description: "total force on the particle",
+        required: false,
+        get: |f| Values::Vector(f.forces),
+    },
+    PointColumn {
+        name: "coordination",
+        unit: "",
+        description: "particle-particle contacts of the particle",
+        required: false,
+        get: |f| Values::Count(f.coordination),
+    },
+    PointColumn {
+        name: "neck_radius",
+        unit: "m",
+        description: "mean neck radius of the particle's contacts",
+        required: false,
+        get: |f| Values::Float(f.neck_radius),
+    },
+    PointColumn {
+        name: "id",
+        unit: "",
+        description: "the particle's index in the caller's order",
+        required: false,
+        get: |f| Values::Index(f.id),
+    },
+];
+
 /// Writes `frame` as a VTK XML unstructured grid (`.vtu`, ASCII) with one `VTK_VERTEX` cell per
-/// point (see [`write_vtu`]).
+/// point (see [`write_vtu`]); the point data are the [`POINT_DATA`] arrays the frame holds.
 ///
 /// # Errors
-/// The error of `out`; [`io::ErrorKind::InvalidInput`] when a slice has the wrong length
+/// The error of `out`; [`io::ErrorKind::InvalidInput`] when an array has the wrong length
 /// (the optional ones may be empty).
 pub fn write_vtu_frame<W: Write>(mut out: W, f: &Frame<'_>) -> io::Result<()> {
     let n = f.positions.len();
-    let lengths = [
-        ("radii", f.radii.len(), false),
-        ("velocities", f.velocities.len(), false),
-        ("forces", f.forces.len(), true),
-        ("coordination", f.coordination.len(), true),
-        ("neck_radius", f.neck_radius.len(), true),
-        ("id", f.id.len(), true),
-    ];
-    for (name, len, optional) in lengths {
-        if len != n && !(optional && len == 0) {
+    for c in &POINT_DATA {
+        let len = (c.get)(f).len();
+        if len != n && (c.required || len != 0) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!("{len} {name} for {n} positions: expected one per particle"),
+                format!(
+                    "{len} values of {} for {n} positions: expected one per particle",
+                    c.name
+                ),
             ));
         }
     }
@@ -473,34 +707,14 @@ pub fn write_vtu_frame<W: Write>(mut out: W, f: &Frame<'_>) -> io::Result<()> {
     );
     let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
     s.push_str("<PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
-    scalar_array(
-        &mut s,
-        "Float64",
-        "radius",
-        f.radii.iter().map(|v| format!("{v:e}")),
-    );
-    vector_array(&mut s, "velocity", f.velocities);
-    if !f.forces.is_empty() {
-        vector_array(&mut s, "force", f.forces);
-    }
-    if !f.coordination.is_empty() {
-        scalar_array(
-            &mut s,
-            "Int32",
-            "coordination",
-            f.coordination.iter().map(u32::to_string),
-        );
-    }
-    if !f.neck_radius.is_empty() {
-        scalar_array(
-            &mut s,
-            "Float64",
-            "neck_radius",
-            f.neck_radius.iter().map(|v| format!("{v:e}")),
-        );
-    }
-    if !f.id.is_empty() {
-        scalar_array(&mut s, "Int64", "id", f.id.iter().map(u32::to_string));
+    for c in &POINT_DATA {
+        match (c.get)(f) {
+            v if v.len() == 0 => {}
+            Values::Float(v) => scalar_array(&mut s, "Float64", c.name, v.iter().map(|v| format!("{v:e}"))),
+            Values::Vector(v) => vector_array(&mut s, c.name, v),
+            Values::Count(v) => scalar_array(&mut s, "Int32", c.name, v.iter().map(u32::to_string)),
+            Values::Index(v) => scalar_array(&mut s, "Int64", c.name, v.iter().map(u32::to_string)),
+        }
     }
     s.push_str("</PointData>\n<Points>\n");
     vector_array(&mut s, "position", f.positions);
