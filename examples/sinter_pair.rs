@@ -145,11 +145,11 @@ fn main() -> ExitCode {
         }
     };
     let (kv, sintering, ramp) = laws;
-    if model == Model::Dynamic {
-        if let Err(e) = check_dynamic_cost(&cfg) {
-            eprintln!("sinter_pair: {e}");
-            return ExitCode::from(2);
-        }
+    if model == Model::Dynamic
+        && let Err(e) = check_dynamic_cost(&cfg)
+    {
+        eprintln!("sinter_pair: {e}");
+        return ExitCode::from(2);
     }
 
     let end_time = cfg.end_time();

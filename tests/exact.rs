@@ -17,7 +17,7 @@ fn rel(value: f64, reference: f64) -> f64 {
 
 /// Composite Simpson rule with `n` (even) intervals.
 fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
-    assert!(n % 2 == 0);
+    assert!(n.is_multiple_of(2));
     let h = (b - a) / n as f64;
     let inner: f64 = (1..n)
         .map(|i| {
