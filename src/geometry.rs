@@ -1,6 +1,7 @@
 //! Contact kinematics: overlap, unit normal, normal relative velocity, effective radius and mass.
 //!
-//! Conventions (MODEL.md §1): the unit normal points from particle i to particle j,
+//! Conventions (`docs/model.md`, *Conventions*): the unit normal points from particle i to
+//! particle j,
 //! `n = (x_j - x_i)/|x_j - x_i|`; the overlap is `u = r_i + r_j - |x_j - x_i|` (contact while
 //! `u > 0`); the normal relative velocity is `v = du/dt = -(v_j - v_i)·n`, positive while the
 //! particles approach. A plane wall is the limit `r_j, m_j -> infinity`.

@@ -17,7 +17,8 @@ pub enum Stiffness {
     /// A given `k_n` in N/m, the same for every contact.
     Constant(f64),
     /// Hertz linearised at a reference overlap: `k_n = 2 E* sqrt(R* u_ref)` with
-    /// `1/E* = 2 (1 - nu^2)/E` for two particles of the same material (MODEL.md §2).
+    /// `1/E* = 2 (1 - nu^2)/E` for two particles of the same material (`docs/model.md`,
+    /// *Compaction: Kelvin-Voigt*).
     Hertz {
         /// Young's modulus `E` in Pa.
         youngs_modulus: f64,
@@ -215,7 +216,8 @@ impl NeckLaw {
     }
 }
 
-/// Parameters of the sintering law, [`Sintering`](crate::Sintering) (MODEL.md §3).
+/// Parameters of the sintering law, [`Sintering`](crate::Sintering) (`docs/model.md`, *The
+/// sintering law*).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -240,12 +242,16 @@ pub struct SinteringParams {
     pub boundary_diffusion: f64,
     /// Activation energy `Q` in J/mol.
     pub activation_energy: f64,
-    /// Dimensionless factor on `D_eff` (time scaling, MODEL.md §5); 1 for physical time.
+    /// Dimensionless factor on `D_eff` (time scaling, `docs/model.md`, *Time integration and
+    /// stability*); 1 for physical time.
     pub time_scale: f64,
 }
 
 impl Default for SinteringParams {
-    /// The illustrative parameter set of MODEL.md §7 with `k_n = 1e4 N/m`, exponential scheme.
+    /// The illustrative parameter set (`docs/model.md`, *The illustrative parameter set*):
+    /// `gamma_s = 2 J/m^2`, `psi = 150 deg`, `delta_b D_0b = 1e-14 m^3/s`, `Q = 200 kJ/mol`,
+    /// `Omega = 1.2e-29 m^3`, with `k_n = 1e4 N/m`, the exponential scheme, `R_s = 2 R*`
+    /// and the Coble neck.
     fn default() -> Self {
         Self {
             stiffness: Stiffness::Constant(1.0e4),

@@ -294,7 +294,8 @@ impl Schedule {
     /// agree with the whole to 1e-14 of the segment's integral. `f` should be smooth on the
     /// range of the schedule's values (it is for `D_eff(T)` at `T > 0`).
     ///
-    /// Accuracy measured against 40-digit quadrature (mpmath) for `f = D_eff` of MODEL.md §7:
+    /// Accuracy measured against 40-digit quadrature (mpmath) for `f = D_eff` of the
+    /// illustrative parameter set (`docs/model.md`):
     /// ramps 1273 -> 1573 K over 1800 s, 293 -> 1673 K over 600 s and 1673 -> 1273 K over
     /// 10 s, whole ramps, partial intervals and intervals past both ends: relative error
     /// below 1.1e-15

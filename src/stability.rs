@@ -1,4 +1,5 @@
-//! Critical time steps of the laws under the crate's particle integrators (MODEL.md §5).
+//! Critical time steps of the laws under the crate's particle integrators (`docs/model.md`,
+//! *Time integration and stability*).
 //!
 //! Two limits apply to a contact: the particle integrator's on the contact's spring-dashpot
 //! oscillation ([`oscillator_critical_step`]) and the law's own on its state update

@@ -1,4 +1,5 @@
-//! The transition from compaction to sintering: a smooth blend of two laws (MODEL.md §4).
+//! The transition from compaction to sintering: a smooth blend of two laws (`docs/model.md`,
+//! *The transition*).
 
 use super::{ContactForce, ContactModel, Step};
 use crate::error::{ParameterError, non_negative};

@@ -1,4 +1,5 @@
-//! Compaction: the Kelvin-Voigt contact, a spring parallel to a dashpot (MODEL.md §2).
+//! Compaction: the Kelvin-Voigt contact, a spring parallel to a dashpot (`docs/model.md`,
+//! *Compaction: Kelvin-Voigt*).
 
 use super::{ContactForce, ContactModel, Step};
 use crate::error::ParameterError;

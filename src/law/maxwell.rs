@@ -1,4 +1,5 @@
-//! The Maxwell element: a spring in series with a dashpot (MODEL.md §3), its four update
+//! The Maxwell element: a spring in series with a dashpot (`docs/model.md`, *The Maxwell
+//! branch*), its four update
 //! schemes, and a constant-viscosity law built from it.
 
 use super::{ContactForce, ContactModel, Step};

@@ -81,7 +81,8 @@ impl Step {
 
 /// The normal force of one contact, decomposed, plus what a stability estimate needs.
 ///
-/// All forces in N, compression-positive (MODEL.md §1): the caller applies `+total n` to
+/// All forces in N, compression-positive (`docs/model.md`, *Conventions*): the caller applies
+/// `+total n` to
 /// particle j and `-total n` to particle i. The parts always add up:
 /// `total = elastic + viscous + damping - driving`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

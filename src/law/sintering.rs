@@ -1,4 +1,5 @@
-//! Sintering: a Maxwell element in parallel with the sintering driving force (MODEL.md §3).
+//! Sintering: a Maxwell element in parallel with the sintering driving force (`docs/model.md`,
+//! *The sintering law*).
 //!
 //! The equations of the two-particle sintering models live here and nowhere else: the driving
 //! force `F_s(a)`, the grain-boundary viscosity `eta(a, T)`, the Arrhenius `D_eff(T)`, the neck
@@ -32,7 +33,7 @@ pub const GAS_CONSTANT: f64 = 8.314462618;
 ///
 /// ```
 /// use sinterdem::{ContactModel, Kinematics, MaxwellState, Sintering, SinteringParams, Step};
-/// let law = Sintering::new(SinteringParams::default())?; // MODEL.md §7
+/// let law = Sintering::new(SinteringParams::default())?; // the illustrative parameter set
 /// let r = 10e-6;
 /// let u = 1e-8;
 /// let kin = Kinematics::new(u, 0.0, r, r, 1e-11, 1e-11);

@@ -1,4 +1,5 @@
-//! The exact two-particle reference: quasi-static, purely viscous neck growth (MODEL.md §6).
+//! The exact two-particle reference: quasi-static, purely viscous neck growth (`docs/model.md`,
+//! *The two-particle reference*).
 //!
 //! # The problem
 //!
@@ -177,7 +178,7 @@ pub fn reduced_time_closed(x: f64) -> f64 {
 /// use sinterdem::pair::exact::ExactNeck;
 /// use sinterdem::schedule::Schedule;
 ///
-/// let law = Sintering::new(SinteringParams::default())?; // MODEL.md §7
+/// let law = Sintering::new(SinteringParams::default())?; // the illustrative parameter set
 /// let r = 10e-6; // two equal spheres, R = 10 um, starting at a point contact
 /// let kin = Kinematics::new(0.0, 0.0, r, r, 1e-11, 1e-11);
 /// let exact = ExactNeck::new(&law, &kin, 0.0)?; // free sintering

@@ -142,7 +142,7 @@ fn balance<L: ContactModel>(
 ///     temperature: Schedule::constant(1673.0)?,
 ///     external_force: Schedule::constant(0.0)?,
 /// };
-/// let law = Sintering::new(SinteringParams::default())?; // MODEL.md §7
+/// let law = Sintering::new(SinteringParams::default())?; // the illustrative parameter set
 /// let s = quasi_static(&setup, &law, &QuasiStaticOptions::default(), 3600.0, |_| {})?;
 /// assert!(s.last.neck_radius > 1e-7); // the neck grew
 /// # Ok::<(), Box<dyn std::error::Error>>(())

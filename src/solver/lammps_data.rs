@@ -1,5 +1,5 @@
 //! A reader for LAMMPS data files in `atom_style sphere`, with an optional `Velocities`
-//! section: the packings of `../shared/peers/data` (after `xz -d`).
+//! section, as LAMMPS `write_data` writes them (the packings of `docs/performance.md`).
 
 use core::f64::consts::PI;
 use glam::DVec3;

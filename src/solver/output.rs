@@ -561,8 +561,9 @@ pub struct Frame<'a> {
 ///
 /// Point data: every [`POINT_DATA`] array (`neck_radius` is the mean over the particle's
 /// contacts, [`Solver::per_particle_contacts`]; `id` the particle's index in the order it was
-/// given to the solver); field data `TimeValue` (s). In ParaView, a Glyph filter with a sphere glyph scaled by `radius`
-/// (scale factor 2, the sphere source's radius being 0.5) draws the spheres.
+/// given to the solver); field data `TimeValue` (s). In ParaView, a Glyph filter with a sphere
+/// glyph scaled by `radius` (scale factor 2, the sphere source's radius being 0.5) draws the
+/// spheres.
 ///
 /// # Errors
 /// The error of `out`.
