@@ -9,7 +9,7 @@ use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::output::{
-    Frame, SeriesRecord, SeriesWriter, WallRecord, columns, unit, write_vtu, write_vtu_frame,
+    Frame, SeriesRecord, SeriesWriter, WallRecord, column_unit, columns, write_vtu, write_vtu_frame,
 };
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
@@ -206,8 +206,12 @@ fn every_column_has_its_si_unit() {
     assert_eq!(names.len(), expected.len());
     for ((name, u), column) in expected.iter().zip(&names) {
         assert_eq!(name, column);
-        assert_eq!(unit(name, &walls), Some(*u), "{name}");
+        assert_eq!(column_unit(name, &walls), Some(*u), "{name}");
     }
-    assert_eq!(unit("die_force", &walls), None, "not a wall of this series");
-    assert_eq!(unit("velocity", &walls), None);
+    assert_eq!(
+        column_unit("die_force", &walls),
+        None,
+        "not a wall of this series"
+    );
+    assert_eq!(column_unit("velocity", &walls), None);
 }

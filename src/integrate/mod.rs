@@ -162,7 +162,7 @@ impl Integrator {
 /// in the next half step already holds force. Forces in N, compression-positive; `u` the
 /// overlap (m), `v` the approach-positive normal velocity (m/s).
 ///
-/// Measured on the two-sphere collision of the LAMMPS peer deck (`docs/accuracy.md`): the
+/// Measured on the two-sphere collision of the LAMMPS reference deck (`docs/accuracy.md`): the
 /// restitution error at `dt = t_c/74` (mean over onset phases) falls from -0.35 % (velocity
 /// Verlet, LAMMPS ordering) and -0.075 % (predicted Verlet) to +0.015 % (+0.007 % with the
 /// clip), second order, and the worst onset phase from 1.1 % to 0.024 %.

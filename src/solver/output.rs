@@ -178,7 +178,7 @@ impl Format {
 /// read off a `R` ([`SeriesRecord`] for [`SERIES`], [`WallRecord`] for [`WALL_SERIES`]).
 ///
 /// The tables are the one place a column is declared: the CSV header ([`columns`]), the rows
-/// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`unit`]) all come from them.
+/// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`column_unit`]) all come from them.
 /// Adding a column is a row in the table plus the [`SeriesRecord`] field it reads (filled in
 /// [`SeriesRecord::of`]).
 #[derive(Debug)]
@@ -342,14 +342,14 @@ fn find<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<Found> {
 /// count or a ratio), for labelling a chart's axes; `None` for no such column.
 ///
 /// ```
-/// use sinterdem::solver::output::unit;
-/// assert_eq!(unit("mean_stress", &["punch"]), Some("Pa"));
-/// assert_eq!(unit("punch_position", &["punch"]), Some("m"));
-/// assert_eq!(unit("coordination", &["punch"]), Some(""));
-/// assert_eq!(unit("die_force", &["punch"]), None);
+/// use sinterdem::solver::output::column_unit;
+/// assert_eq!(column_unit("mean_stress", &["punch"]), Some("Pa"));
+/// assert_eq!(column_unit("punch_position", &["punch"]), Some("m"));
+/// assert_eq!(column_unit("coordination", &["punch"]), Some(""));
+/// assert_eq!(column_unit("die_force", &["punch"]), None);
 /// ```
 #[must_use]
-pub fn unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'static str> {
+pub fn column_unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'static str> {
     match find(name, wall_names)? {
         Found::Series(c) => Some(c.unit),
         Found::Wall(_, c) => Some(c.unit),
