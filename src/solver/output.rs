@@ -178,9 +178,9 @@ impl Format {
 /// read off a `R` ([`SeriesRecord`] for [`SERIES`], [`WallRecord`] for [`WALL_SERIES`]).
 ///
 /// The tables are the one place a column is declared: the CSV header ([`columns`]), the rows
-/// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`column_unit`]) all come from them.
-/// Adding a column is a row in the table plus the [`SeriesRecord`] field it reads (filled in
-/// [`SeriesRecord::of`]).
+/// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`column_unit`]) all come
+/// from them. Adding a column is a row in the table plus the [`SeriesRecord`] field it reads
+/// (filled in [`SeriesRecord::of`]).
 #[derive(Debug)]
 pub struct Column<R> {
     /// CSV name; for a wall column the suffix after `<wall name>_`.
