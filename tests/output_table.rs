@@ -103,9 +103,17 @@ fn run() -> Solver<KelvinVoigt> {
     Solver::new(law, particles, domain, walls, params).unwrap()
 }
 
+/// Compares `got` with the golden file `name` (in `tests/golden/`), line by line first for a
+/// readable failure. After a change meant to alter an output, `SINTERDEM_BLESS=1 cargo test
+/// --test output_table` rewrites the files instead (review the diff before committing it).
 #[track_caller]
-fn same(got: &[u8], golden: &str) {
+fn same(got: &[u8], name: &str, golden: &str) {
     let got = String::from_utf8(got.to_vec()).unwrap();
+    if std::env::var_os("SINTERDEM_BLESS").is_some() {
+        let path = format!("{}/tests/golden/{name}", env!("CARGO_MANIFEST_DIR"));
+        std::fs::write(path, &got).unwrap();
+        return;
+    }
     for (k, (g, w)) in got.lines().zip(golden.lines()).enumerate() {
         assert_eq!(g, w, "line {}", k + 1);
     }
@@ -118,7 +126,11 @@ fn series_rows_are_formatted_as_before() {
     for k in [1.0, 3.0, 0.1] {
         w.write(&record(k)).unwrap();
     }
-    same(&w.into_inner(), include_str!("golden/series_records.csv"));
+    same(
+        &w.into_inner(),
+        "series_records.csv",
+        include_str!("golden/series_records.csv"),
+    );
 }
 
 #[test]
@@ -136,10 +148,14 @@ fn a_solver_run_writes_the_same_series_and_snapshot_as_before() {
         solver.stats().contacts > 0,
         "the run must have a particle contact"
     );
-    same(&series.into_inner(), include_str!("golden/series_run.csv"));
+    same(
+        &series.into_inner(),
+        "series_run.csv",
+        include_str!("golden/series_run.csv"),
+    );
     let mut vtu = Vec::new();
     write_vtu(&mut vtu, &solver).unwrap();
-    same(&vtu, include_str!("golden/run.vtu"));
+    same(&vtu, "run.vtu", include_str!("golden/run.vtu"));
 }
 
 #[test]
@@ -159,7 +175,7 @@ fn a_frame_with_optional_arrays_left_out_is_written_as_before() {
     };
     let mut vtu = Vec::new();
     write_vtu_frame(&mut vtu, &frame).unwrap();
-    same(&vtu, include_str!("golden/frame.vtu"));
+    same(&vtu, "frame.vtu", include_str!("golden/frame.vtu"));
 }
 
 #[test]
