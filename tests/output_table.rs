@@ -1,7 +1,8 @@
 //! The outputs of `solver::output` byte for byte: the CSV series (header, column order, number
 //! formatting) and the VTU snapshots are compared with files written by the writers before
 //! they were driven by one column table (`tests/golden/`, captured from that code, not written
-//! by hand), and the unit table is checked against the columns it labels.
+//! by hand); the unit table is checked against the columns it labels, and the column list of
+//! `docs/scenes.md` against the table.
 
 use glam::DVec3;
 use sinterdem::integrate::Integrator;
@@ -9,7 +10,8 @@ use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::output::{
-    Frame, SeriesRecord, SeriesWriter, WallRecord, column_unit, columns, write_vtu, write_vtu_frame,
+    Frame, SERIES, SeriesRecord, SeriesWriter, WALL_SERIES, WallRecord, column_unit, columns, write_vtu,
+    write_vtu_frame,
 };
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
@@ -230,4 +232,35 @@ fn every_column_has_its_si_unit() {
         "not a wall of this series"
     );
     assert_eq!(column_unit("velocity", &walls), None);
+}
+
+/// The column table of `docs/scenes.md` ("The series columns") lists the same columns with the
+/// same units, in order, as [`SERIES`] and [`WALL_SERIES`].
+#[test]
+fn the_documented_columns_are_the_table() {
+    let doc = include_str!("../docs/scenes.md");
+    let section = doc
+        .split("## The series columns")
+        .nth(1)
+        .expect("docs/scenes.md has a section 'The series columns'");
+    let rows: Vec<(String, String)> = section
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .skip(2) // header and rule
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            (cells[1].trim_matches('`').to_owned(), cells[2].to_owned())
+        })
+        .collect();
+    let table: Vec<(String, String)> = SERIES
+        .iter()
+        .map(|c| (c.name.to_owned(), c.unit.to_owned()))
+        .chain(
+            WALL_SERIES
+                .iter()
+                .map(|c| (format!("<face>_{}", c.name), c.unit.to_owned())),
+        )
+        .collect();
+    assert_eq!(rows, table);
 }
