@@ -5,7 +5,6 @@
 #[path = "common/lattice.rs"]
 mod lattice;
 use glam::DVec3;
-use lattice::Rng;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
@@ -35,23 +34,7 @@ fn periodic_simple_cubic(n: usize, spacing: f64, jitter: f64, seed: u64) -> (Vec
 /// A face-centred-cubic lattice of `n^3` conventional cells of edge `a` (m), jittered by up
 /// to `jitter` (m), in its periodic box.
 fn face_centred(n: usize, a: f64, jitter: f64, seed: u64) -> (Vec<DVec3>, Domain) {
-    let basis = [
-        DVec3::new(0.25, 0.25, 0.25),
-        DVec3::new(0.75, 0.75, 0.25),
-        DVec3::new(0.75, 0.25, 0.75),
-        DVec3::new(0.25, 0.75, 0.75),
-    ];
-    let mut rng = Rng(seed);
-    let mut x = Vec::new();
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                for b in basis {
-                    x.push((DVec3::new(i as f64, j as f64, k as f64) + b) * a + rng.vector() * jitter);
-                }
-            }
-        }
-    }
+    let x = lattice::face_centred([n; 3], a, 0.25 * a, jitter, seed);
     let domain = Domain::periodic_box(DVec3::ZERO, DVec3::splat(n as f64 * a)).unwrap();
     (x, domain)
 }
@@ -278,7 +261,7 @@ fn sintering_box_shrinks_and_densifies_monotonically() {
 fn box_servo_results_do_not_depend_on_the_thread_count() {
     let r = 1e-3;
     let (x, domain) = periodic_simple_cubic(17, 0.995 * 2.0 * r, 0.01 * r, 11);
-    let mut rng = Rng(5);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let particles = Particles::new(x.clone(), v, vec![r; x.len()], 2500.0, 1.0).unwrap();
     let run = |threads: usize| {
