@@ -16,10 +16,11 @@
 #[path = "common/lattice.rs"]
 mod lattice;
 use glam::DVec3;
-use lattice::{Rng, simple_cubic};
+use lattice::simple_cubic;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
+use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::{CHUNK, Particles, Solver, SolverParams, TimeStep};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Ramp, Sintering, SinteringParams};
@@ -42,7 +43,7 @@ fn run() -> String {
     let n = [17, 17, 17];
     let spacing = 0.995 * 2.0 * r;
     let x = simple_cubic(n, spacing, 0.01 * r, 23);
-    let mut rng = Rng(7);
+    let mut rng = SplitMix64::new(7);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
     let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();

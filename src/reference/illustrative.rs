@@ -22,8 +22,9 @@ use core::f64::consts::PI;
 /// | atomic volume `Omega` | 1.2e-29 m^3 |
 ///
 /// giving `D_eff = delta_b D_0b Omega exp(-Q/(R_g T))/(k_B T) ~ 2.96e-30 m^5/(N s)` at `T`.
-/// Free sintering of such a pair takes days to reach the equilibrium neck; applied pressure of
-/// tens of MPa brings densification to the hour scale.
+/// Free sintering of such a pair takes about 7.6e6 s (88 days) to reach the equilibrium neck;
+/// a load of tens of MPa over the pair's cross-section brings that to about a day (25 h at
+/// 50 MPa; `docs/model.md`, *The illustrative parameter set*).
 ///
 /// ```
 /// use sinterdem::reference::illustrative_pair;
