@@ -14,6 +14,7 @@
 //! fingerprint. Thread counts within the rayon build are compared in `tests/solver.rs`.
 
 #[path = "common/lattice.rs"]
+#[allow(dead_code)] // only the simple-cubic lattice is used here
 mod lattice;
 use glam::DVec3;
 use lattice::simple_cubic;
