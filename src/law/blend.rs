@@ -164,6 +164,13 @@ impl<A: ContactModel, B: ContactModel> Blend<A, B> {
     }
 }
 
+/// The second law's sintering part: the law the blend hands over to.
+impl<A, B: super::SinteringPart> super::SinteringPart for Blend<A, B> {
+    fn sintering(&self) -> &super::Sintering {
+        self.second.sintering()
+    }
+}
+
 /// `(1 - w) a + w b`, part by part.
 #[inline]
 fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
@@ -178,6 +185,7 @@ fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
         damping_coefficient: l(a.damping_coefficient, b.damping_coefficient),
         relaxation_time: a.relaxation_time.min(b.relaxation_time),
         dissipation: l(a.dissipation, b.dissipation),
+        dissipated_work: l(a.dissipated_work, b.dissipated_work),
     }
 }
 
@@ -228,6 +236,17 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
             self.second.viscous_displacement(&state.second)
         } else {
             self.first.viscous_displacement(&state.first)
+        }
+    }
+
+    /// The first law's before the second is active, the second law's after, each given the
+    /// blended `force`: exact outside a ramp, and within one for two laws with the default
+    /// (linear-spring) energy, which then is that of the blended force.
+    fn stored_energy(&self, kin: &Kinematics, state: &Self::State, force: &ContactForce) -> f64 {
+        if state.active {
+            self.second.stored_energy(kin, &state.second, force)
+        } else {
+            self.first.stored_energy(kin, &state.first, force)
         }
     }
 

@@ -40,7 +40,7 @@ pub use walls::{Wall, WallMotion};
 use crate::error::{ParameterError, positive};
 use crate::geometry::{Kinematics, Sphere, sphere_wall};
 use crate::integrate::Integrator;
-use crate::law::{ContactForce, ContactModel, Step};
+use crate::law::{ContactModel, Step};
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::Schedule;
 use crate::stability::{Instability, Symptom, contact_critical_step};
@@ -140,11 +140,13 @@ pub enum SolverError {
 pub struct Energy {
     /// Kinetic energy.
     pub kinetic: f64,
-    /// Elastic energy stored in the contacts' springs.
+    /// Energy stored in the contacts ([`ContactModel::stored_energy`]).
     pub elastic: f64,
     /// Potential energy in gravity, `-sum m g.x`.
     pub potential: f64,
-    /// Energy dissipated in the contacts so far (trapezoidal in time).
+    /// Energy dissipated in the contacts so far: the dissipated power
+    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated trapezoidally in time, plus every step's
+    /// [`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work).
     pub dissipated: f64,
     /// Work done on the particles by the walls so far, and by a [`BoxServo`] on the contacts.
     pub wall_work: f64,
@@ -168,9 +170,12 @@ pub struct ContactStats {
     pub wall_contacts: usize,
     /// Sum of the neck radii of the particle-particle contacts, m.
     pub neck_sum: f64,
-    /// Total dissipated power, W.
+    /// Total dissipated power, W ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation) summed).
     pub dissipation: f64,
-    /// Elastic energy in the contacts, J.
+    /// Energy dissipated as increments over the last step, J
+    /// ([`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work) summed).
+    pub dissipated_work: f64,
+    /// Energy stored in the contacts, J ([`ContactModel::stored_energy`] summed).
     pub elastic: f64,
     /// Smallest critical step of the evaluated contacts, s (infinite without contacts).
     pub critical_step: f64,
@@ -186,6 +191,7 @@ impl ContactStats {
         self.wall_contacts += o.wall_contacts;
         self.neck_sum += o.neck_sum;
         self.dissipation += o.dissipation;
+        self.dissipated_work += o.dissipated_work;
         self.elastic += o.elastic;
         self.critical_step = self.critical_step.min(o.critical_step);
         self.virial += o.virial;
@@ -196,20 +202,11 @@ impl ContactStats {
         wall_contacts: 0,
         neck_sum: 0.0,
         dissipation: 0.0,
+        dissipated_work: 0.0,
         elastic: 0.0,
         critical_step: f64::INFINITY,
         virial: 0.0,
     };
-}
-
-/// Elastic energy of a contact's springs, J.
-#[inline]
-fn elastic_energy(f: &ContactForce) -> f64 {
-    if f.stiffness > 0.0 {
-        0.5 * (f.elastic * f.elastic + f.viscous * f.viscous) / f.stiffness
-    } else {
-        0.0
-    }
 }
 
 /// The minimal DEM solver, generic over the contact law.
@@ -235,6 +232,8 @@ pub struct Solver<L: ContactModel> {
     chunk_results: Vec<ChunkResult>,
     in_offsets: Vec<u32>,
     incoming: Vec<u32>,
+    /// `index_by_id[id]`: where the particle the caller passed as number `id` is now.
+    index_by_id: Vec<u32>,
 }
 
 /// What one chunk of the pair loop needs to read.
@@ -320,7 +319,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             *out = f.total * n;
             s.contacts += 1;
             s.dissipation += f.dissipation;
-            s.elastic += elastic_energy(&f);
+            s.dissipated_work += f.dissipated_work;
+            s.elastic += self.law.stored_energy(&kin, state, &f);
             s.neck_sum += self.law.neck_radius(&kin, state);
             s.virial += f.total * dist;
             if self.auto_step {
@@ -338,8 +338,17 @@ impl<L: ContactModel> Solver<L> {
     /// `law`. Forces are evaluated once here, so the first [`step`](Self::step) starts from
     /// them.
     ///
+    /// **The particles are reordered here**, sorted by neighbour-list cell so that neighbours
+    /// sit close in memory: particle `k` of [`particles`](Self::particles) is in general not
+    /// the `k`-th particle passed in. Each keeps its index in the order given as its id
+    /// ([`Particles::id`], [`particle_ids`](Self::particle_ids)); a caller that indexes by its
+    /// own order goes through [`index_of`](Self::index_of) or
+    /// [`Particles::in_caller_order`]. The VTU snapshots carry the id as point data. The
+    /// order does not change after this.
+    ///
     /// # Errors
-    /// [`SolverError::Parameter`] for invalid settings, [`SolverError::Neighbour`] when the
+    /// [`SolverError::Parameter`] for invalid settings (also for particle ids that are not
+    /// `0..n` each once), [`SolverError::Neighbour`] when the
     /// neighbour search refuses the particles, [`SolverError::Unstable`] if the initial forces
     /// are not finite.
     pub fn new(
@@ -407,12 +416,27 @@ impl<L: ContactModel> Solver<L> {
             chunk_results: Vec::new(),
             in_offsets: Vec::new(),
             incoming: Vec::new(),
+            index_by_id: Vec::new(),
         };
         solver.rebuild()?;
         // Sort the particles by cell once, so neighbours sit close in memory; `Particles::id`
         // keeps the caller's numbering. States are all default yet, so nothing to carry.
         let order = solver.list.cell_order().to_vec();
         solver.particles.permute(&order);
+        solver.index_by_id = vec![u32::MAX; n];
+        for (k, &id) in solver.particles.id.iter().enumerate() {
+            match solver.index_by_id.get_mut(id as usize) {
+                Some(slot) if *slot == u32::MAX => *slot = k as u32,
+                _ => {
+                    return Err(ParameterError::new(
+                        "particle id",
+                        f64::from(id),
+                        "ids 0..n, each once (as Particles::new numbers them)",
+                    )
+                    .into());
+                }
+            }
+        }
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
         solver.rebuild()?;
@@ -421,15 +445,61 @@ impl<L: ContactModel> Solver<L> {
         Ok(solver)
     }
 
-    /// The particles.
+    /// The particles, in the solver's (cell-sorted) order: see [`Solver::new`] and
+    /// [`index_of`](Self::index_of).
     #[must_use]
     pub fn particles(&self) -> &Particles {
         &self.particles
     }
 
-    /// The particles, for a caller that sets velocities or positions between steps.
+    /// The particles, for a caller that sets velocities or positions between steps (in the
+    /// solver's order; the ids and the number of particles must stay as they are).
     pub fn particles_mut(&mut self) -> &mut Particles {
         &mut self.particles
+    }
+
+    /// The id of each particle, in the solver's order: `particle_ids()[k]` is the index in
+    /// the order given to [`Solver::new`] of the particle now at `k` (the same as
+    /// `particles().id`).
+    #[must_use]
+    pub fn particle_ids(&self) -> &[u32] {
+        &self.particles.id
+    }
+
+    /// Where the particle the caller passed as number `id` (its index in the order given to
+    /// [`Solver::new`]) is now: the `k` with `particles().id[k] == id`; `None` for an `id`
+    /// out of range.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::neighbour::Domain;
+    /// use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
+    /// use sinterdem::schedule::Schedule;
+    /// use sinterdem::{integrate::Integrator, KelvinVoigt, KelvinVoigtParams};
+    /// let x: Vec<DVec3> = (0..8).map(|i| DVec3::new(7.5 - i as f64, 0.5, 0.5) * 1e-3).collect();
+    /// let particles = Particles::new(x.clone(), vec![DVec3::ZERO; 8], vec![0.4e-3; 8], 2500.0, 1.0)?;
+    /// let params = SolverParams {
+    ///     integrator: Integrator::default(),
+    ///     time_step: TimeStep::Fixed(1e-7),
+    ///     skin: 1e-4,
+    ///     gravity: DVec3::ZERO,
+    ///     temperature: Schedule::temperature(293.0)?,
+    ///     box_control: None,
+    /// };
+    /// let domain = Domain::new(DVec3::ZERO, DVec3::splat(8e-3), [true; 3])?;
+    /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
+    /// let solver = Solver::new(law, particles, domain, vec![], params)?;
+    /// for (id, x0) in x.iter().enumerate() {
+    ///     let k = solver.index_of(id as u32).unwrap();
+    ///     assert_eq!(solver.particles().position[k], *x0);
+    /// }
+    /// // In the caller's order again: the input positions.
+    /// assert_eq!(solver.particles().in_caller_order(&solver.particles().position)?, x);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.index_by_id.get(id as usize).map(|&k| k as usize)
     }
 
     /// The law.
@@ -450,7 +520,8 @@ impl<L: ContactModel> Solver<L> {
         &self.domain
     }
 
-    /// The neighbour list (pairs and their periodic images).
+    /// The neighbour list (pairs and their periodic images). Its particle indices are the
+    /// solver's; [`particle_ids`](Self::particle_ids) maps them to the caller's.
     #[must_use]
     pub fn neighbour_list(&self) -> &VerletList {
         &self.list
@@ -579,7 +650,8 @@ impl<L: ContactModel> Solver<L> {
         self.particles.volume() / self.domain_volume()
     }
 
-    /// Per-particle coordination and mean neck radius (m) of the current contacts, for output.
+    /// Per-particle coordination and mean neck radius (m) of the current contacts, for output,
+    /// in the solver's order ([`Particles::in_caller_order`] gives the caller's).
     #[must_use]
     pub fn per_particle_contacts(&self) -> (Vec<u32>, Vec<f64>) {
         let n = self.particles.len();
@@ -732,7 +804,8 @@ impl<L: ContactModel> Solver<L> {
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
-                stats.elastic += elastic_energy(&f);
+                stats.dissipated_work += f.dissipated_work;
+                stats.elastic += self.law.stored_energy(&geo.kinematics, state, &f);
                 if inputs.auto_step {
                     stats.critical_step = stats.critical_step.min(contact_critical_step(
                         &self.law,
@@ -827,7 +900,8 @@ impl<L: ContactModel> Solver<L> {
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
         self.energy.wall_work += 0.5 * dt * (wall_power_before + box_power_before + wall_power_after);
-        self.energy.dissipated += 0.5 * dt * (dissipation_before + self.stats.dissipation);
+        self.energy.dissipated +=
+            0.5 * dt * (dissipation_before + self.stats.dissipation) + self.stats.dissipated_work;
         self.steps += 1;
         self.update_time_step();
         Ok(())
