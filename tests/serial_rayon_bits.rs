@@ -57,7 +57,7 @@ fn run() -> String {
         },
         skin: 0.1 * r,
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        temperature: Schedule::constant(1673.0).unwrap(),
+        temperature: Schedule::temperature(1673.0).unwrap(),
         box_control: None,
     };
     let kv = KelvinVoigt::new(KelvinVoigtParams {

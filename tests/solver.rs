@@ -22,7 +22,6 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::pair::{DynamicOptions, PairSetup, Sample, dynamic};
-use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{
@@ -447,7 +446,7 @@ fn results_do_not_depend_on_the_thread_count() {
     let n = [17, 17, 17];
     let spacing = 0.995 * 2.0 * r;
     let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = SplitMix64::new(5);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
     let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
     let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
     let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
