@@ -5,7 +5,6 @@
 //! `docs/scenes.md` against the table.
 
 use glam::DVec3;
-use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
@@ -64,14 +63,11 @@ fn run() -> Solver<KelvinVoigt> {
         DVec3::ZERO,
     ];
     let particles = Particles::new(x, v, vec![r; 3], 2500.0, 1.0).unwrap();
-    let params = SolverParams {
-        integrator: Integrator::default(),
-        time_step: TimeStep::Fixed(1e-6),
-        skin: 1e-4,
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        temperature: Schedule::temperature(293.0).unwrap(),
-        box_control: None,
-    };
+    let mut params = SolverParams::default();
+    params.time_step = TimeStep::Fixed(1e-6);
+    params.skin = 1e-4;
+    params.gravity = DVec3::new(0.0, 0.0, -9.81);
+    params.temperature = Schedule::temperature(293.0).unwrap();
     let law = KelvinVoigt::new(KelvinVoigtParams {
         stiffness: Stiffness::Constant(1e4),
         damping: Damping::Ratio(0.0),

@@ -49,17 +49,15 @@ fn run() -> String {
     let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
     let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
     let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
-    let params = SolverParams {
-        integrator: Integrator::PredictedVerlet,
-        time_step: TimeStep::Auto {
-            safety: 0.2,
-            max: 5e-6,
-        },
-        skin: 0.1 * r,
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        temperature: Schedule::temperature(1673.0).unwrap(),
-        box_control: None,
+    let mut params = SolverParams::default();
+    params.integrator = Integrator::PredictedVerlet;
+    params.time_step = TimeStep::Auto {
+        safety: 0.2,
+        max: 5e-6,
     };
+    params.skin = 0.1 * r;
+    params.gravity = DVec3::new(0.0, 0.0, -9.81);
+    params.temperature = Schedule::temperature(1673.0).unwrap();
     let kv = KelvinVoigt::new(KelvinVoigtParams {
         stiffness: Stiffness::Constant(1e4),
         damping: Damping::Ratio(0.3),

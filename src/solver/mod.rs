@@ -506,18 +506,12 @@ impl<L: ContactModel> Solver<L> {
     /// use glam::DVec3;
     /// use sinterdem::neighbour::Domain;
     /// use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
-    /// use sinterdem::schedule::Schedule;
-    /// use sinterdem::{integrate::Integrator, KelvinVoigt, KelvinVoigtParams};
+    /// use sinterdem::{KelvinVoigt, KelvinVoigtParams};
     /// let x: Vec<DVec3> = (0..8).map(|i| DVec3::new(7.5 - i as f64, 0.5, 0.5) * 1e-3).collect();
     /// let particles = Particles::new(x.clone(), vec![DVec3::ZERO; 8], vec![0.4e-3; 8], 2500.0, 1.0)?;
-    /// let params = SolverParams {
-    ///     integrator: Integrator::default(),
-    ///     time_step: TimeStep::Fixed(1e-7),
-    ///     skin: 1e-4,
-    ///     gravity: DVec3::ZERO,
-    ///     temperature: Schedule::temperature(293.0)?,
-    ///     box_control: None,
-    /// };
+    /// let mut params = SolverParams::default();
+    /// params.time_step = TimeStep::Fixed(1e-7);
+    /// params.skin = 1e-4;
     /// let domain = Domain::new(DVec3::ZERO, DVec3::splat(8e-3), [true; 3])?;
     /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
     /// let solver = Solver::new(law, particles, domain, vec![], params)?;
