@@ -22,7 +22,7 @@
 //! scheme is not driven into a legitimate blow-up). Every evaluation, the history's included,
 //! must satisfy:
 //!
-//! - **finite force**: every part of the [`ContactForce`] is finite, and the relaxation time
+//! - **finite force**: every part of the [`ContactForce`] (`dissipated_work` included) is finite, and the relaxation time
 //!   is > 0 (infinity allowed);
 //! - **parts add up**: `total = elastic + viscous + damping - driving` to 1e-12 of the sum of
 //!   the parts' magnitudes;
@@ -33,8 +33,10 @@
 //! - **finite state**: the state equals itself (a NaN anywhere in it does not),
 //!   [`viscous_displacement`](ContactModel::viscous_displacement) is finite and
 //!   [`neck_radius`](ContactModel::neck_radius) finite and >= 0;
+//! - **stored energy**: [`stored_energy`](ContactModel::stored_energy) is finite and >= 0;
 //! - **no tension**, if [`ContractOptions::no_tension`]: `total >= 0`;
-//! - **dissipative**, if [`ContractOptions::dissipative`]: `dissipation >= 0`.
+//! - **dissipative**, if [`ContractOptions::dissipative`]: `dissipation >= 0` and
+//!   `dissipated_work >= 0`.
 //!
 //! And, at the end of the history, from its state:
 //!
@@ -256,6 +258,7 @@ fn check_evaluation<L: ContactModel>(
         f.stiffness,
         f.damping_coefficient,
         f.dissipation,
+        f.dissipated_work,
     ];
     if !(parts.iter().all(|x| x.is_finite()) && is_positive(f.relaxation_time)) {
         return Err(("finite force", format!("{f:?}")));
@@ -291,11 +294,21 @@ fn check_evaluation<L: ContactModel>(
             format!("state after {state:?}, viscous displacement {u_v:e}, neck radius {neck:e}"),
         ));
     }
+    let stored = law.stored_energy(kin, state, f);
+    if !(stored.is_finite() && stored >= 0.0) {
+        return Err(("stored energy", format!("stored energy {stored:e} J for {f:?}")));
+    }
     if options.no_tension && f.total < 0.0 {
         return Err(("no tension", format!("total = {:e}", f.total)));
     }
-    if options.dissipative && f.dissipation < 0.0 {
-        return Err(("dissipative", format!("dissipation = {:e} W", f.dissipation)));
+    if options.dissipative && (f.dissipation < 0.0 || f.dissipated_work < 0.0) {
+        return Err((
+            "dissipative",
+            format!(
+                "dissipation = {:e} W, dissipated work = {:e} J",
+                f.dissipation, f.dissipated_work
+            ),
+        ));
     }
     Ok(())
 }
@@ -402,6 +415,30 @@ mod tests {
         };
         assert_eq!(check_contract(&law, &options).unwrap_err().property, "no tension");
         assert!(check_contract(&law, &ContractOptions::default()).is_ok());
+    }
+
+    /// A spring that reports negative stored energy: the ledger would gain energy from nothing.
+    #[derive(Clone)]
+    struct NegativeEnergy(KelvinVoigt);
+
+    impl ContactModel for NegativeEnergy {
+        type State = ();
+        fn name(&self) -> &'static str {
+            "negative-energy"
+        }
+        fn evaluate(&self, kin: &Kinematics, state: &mut (), step: &Step) -> ContactForce {
+            self.0.evaluate(kin, state, step)
+        }
+        fn stored_energy(&self, _: &Kinematics, _: &(), force: &ContactForce) -> f64 {
+            -force.linear_spring_energy() - 1e-30
+        }
+    }
+
+    #[test]
+    fn negative_stored_energy_is_caught() {
+        let law = NegativeEnergy(KelvinVoigt::new(KelvinVoigtParams::default()).unwrap());
+        let err = check_contract(&law, &ContractOptions::default()).unwrap_err();
+        assert_eq!(err.property, "stored energy", "{err}");
     }
 
     #[test]
