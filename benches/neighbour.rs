@@ -1,6 +1,6 @@
 //! Cost of the neighbour search on dense packings like the peer benchmark's.
 //!
-//! The packings imitate `../shared/peers/data/packing_*.data`: monodisperse spheres of
+//! The packings imitate the LAMMPS comparison packings of docs/performance.md: monodisperse spheres of
 //! d = 2 mm at packing fraction 0.65 in a periodic cube, skin 2e-4 m. Positions are an fcc
 //! lattice scaled to that packing fraction (nearest neighbours 1.044 d apart, 12 of them
 //! within the cutoff d + skin = 1.1 d), each site jittered by up to 4 % of d per axis with a

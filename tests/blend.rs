@@ -1,8 +1,8 @@
-//! The compaction-to-sintering transition (MODEL.md §4): the smoothstep weight, the ramp in time
+//! The compaction-to-sintering transition (docs/model.md §4): the smoothstep weight, the ramp in time
 //! and in temperature, the sharp switch, and the continuity of the blended force.
 //!
 //! The blend under test is Kelvin-Voigt (clipped, k_n = 1e4 N/m, xi = 0.7) into the sintering
-//! law of MODEL.md §7 on a contact of two 10 um particles compacted at a constant rate. Next to
+//! law of docs/model.md §7 on a contact of two 10 um particles compacted at a constant rate. Next to
 //! the blend, the test runs the two laws on their own ("shadows"): the Kelvin-Voigt law on the
 //! same kinematics, and a sintering law activated at the same step from the Kelvin-Voigt force.
 

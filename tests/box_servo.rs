@@ -174,7 +174,7 @@ fn kelvin_voigt_box_expands_to_its_target_stress() {
 
 /// Free sintering: 108 spheres (r = 10 um, 5900 kg/m^3, mass scaling 1e6) on a face-centred
 /// cubic lattice 0.1 % closer than touching, jittered by 0.002 r, the sintering law alone
-/// (MODEL.md §7 values, k = 1e5 N/m, elastic damping ratio 0.3, time_scale 1e5) at 1673 K in
+/// (docs/model.md §7 values, k = 1e5 N/m, elastic damping ratio 0.3, time_scale 1e5) at 1673 K in
 /// a box servo at 0 Pa (gain 1e-6 1/(Pa s): a response time of about 7e-5 s for a bulk
 /// stiffness of 1.4e10 Pa, one contact period; `gain K dt = 0.03`), 6000 steps of
 /// `omega dt = 0.2`.

@@ -1,5 +1,5 @@
 //! Kelvin-Voigt compaction law against the closed forms of a two-body head-on collision
-//! (MODEL.md §2). Each test says which variant it checks: **unclipped** (tension allowed while
+//! (docs/model.md §2). Each test says which variant it checks: **unclipped** (tension allowed while
 //! `u > 0`, the contact ends when the overlap returns to zero) or **clipped** (no tension, the
 //! default, the contact ends when the force returns to zero). The clipped closed form is
 //! derived in the docs of [`sinterdem::reference::KelvinVoigtCollision`].
@@ -23,7 +23,7 @@ const V0: f64 = 0.1;
 /// Bulk steps per (undamped) `1/w0`: `w0 dt = 1e-4`. The predicted Verlet scheme is second
 /// order with dashpots, so its error is of order `(w0 dt)^2 = 1e-8`, well inside 1e-6.
 const STEPS_PER_RADIAN: f64 = 1e4;
-/// Relative tolerance on contact time and restitution (issue 2).
+/// Relative tolerance on contact time and restitution.
 const TOL: f64 = 1e-6;
 
 fn law(xi: f64, no_tension: bool) -> KelvinVoigt {
@@ -93,7 +93,7 @@ fn clipped_collision_matches_derived_closed_forms() {
         let (out, m) = measure(xi, true);
         assert_relative_eq!(out.contact_time, m.contact_time_clipped(), max_relative = TOL);
         assert_relative_eq!(out.restitution, m.restitution_clipped(), max_relative = TOL);
-        // The clip ends the contact early with a larger restitution (MODEL.md §2): the
+        // The clip ends the contact early with a larger restitution (docs/model.md §2): the
         // difference is far above the 1e-6 tolerance for every xi swept.
         assert!(m.restitution_clipped() > m.restitution_unclipped() * (1.0 + 1e-3));
         assert!(m.contact_time_clipped() < m.contact_time_unclipped() * (1.0 - 1e-3));

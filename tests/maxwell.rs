@@ -1,4 +1,4 @@
-//! The Maxwell element (MODEL.md §3) against its closed forms: constant-velocity loading,
+//! The Maxwell element (docs/model.md §3) against its closed forms: constant-velocity loading,
 //! relaxation at a fixed overlap, creep under a constant force, the exactness of the
 //! exponential scheme, the measured convergence orders of the other three schemes, and the
 //! spring (`eta -> infinity`) and dashpot (`k_n -> infinity`) limits.
@@ -72,7 +72,7 @@ fn exponential_scheme_is_exact_for_constant_coefficients() {
     }
 }
 
-/// One step of each scheme has the amplification factor of MODEL.md §3 (relaxation, r = dt/tau
+/// One step of each scheme has the amplification factor of docs/model.md §3 (relaxation, r = dt/tau
 /// from 0.05 to 10; 1e-14 relative), and the reported relaxation time is eta/k (1e-15).
 #[test]
 fn schemes_have_the_documented_amplification() {
@@ -95,7 +95,7 @@ fn schemes_have_the_documented_amplification() {
 }
 
 /// Trapezoidal for dt > 2 tau: A-stable (|amplification| < 1) but the relaxing force changes
-/// sign every step (MODEL.md §3); backward Euler and the exponential scheme stay positive and
+/// sign every step (docs/model.md §3); backward Euler and the exponential scheme stay positive and
 /// monotone. r = 10, 20 steps; signs are exact, the decay checked as |F_{n+1}| < |F_n|.
 #[test]
 fn trapezoidal_oscillates_in_sign_beyond_two_tau() {
@@ -157,7 +157,7 @@ fn measured_order(
     convergence_order(&points)
 }
 
-/// Measured convergence orders, within 0.1 of the nominal ones (issue 2): forward and
+/// Measured convergence orders, within 0.1 of the nominal ones: forward and
 /// backward Euler 1, trapezoidal 2, on constant-velocity loading from rest and on relaxation
 /// (both over 2 tau).
 #[test]

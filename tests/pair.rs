@@ -1,5 +1,5 @@
-//! Verification of the two-particle studies (issue 3): the quasi-static and the dynamic pair
-//! models against the exact quasi-static neck growth (`pair::exact`, MODEL.md §6), the
+//! Verification of the two-particle studies: the quasi-static and the dynamic pair
+//! models against the exact quasi-static neck growth (`pair::exact`, docs/model.md §6), the
 //! early-stage exponents, the blend from compaction into sintering, and the `sinter_pair`
 //! configuration errors. Every tolerance is stated at its assertion; the measured values are
 //! printed (`cargo test --test pair -- --nocapture`).
@@ -29,11 +29,11 @@ use sinterdem::spec::{PairSpec, PairStudy};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering, SinteringParams};
 use std::path::PathBuf;
 
-/// Radius of the particles, m (MODEL.md §7); the unequal pairs take `[R, 2.5 R]`.
+/// Radius of the particles, m (docs/model.md §7); the unequal pairs take `[R, 2.5 R]`.
 const RADIUS: f64 = 10e-6;
-/// Density, kg/m^3 (MODEL.md §7).
+/// Density, kg/m^3 (docs/model.md §7).
 const DENSITY: f64 = 5900.0;
-/// Temperature of the constant-temperature runs, K (MODEL.md §7).
+/// Temperature of the constant-temperature runs, K (docs/model.md §7).
 const TEMPERATURE: f64 = 1673.0;
 /// The stiff spring of the quasi-static comparisons, N/m.
 const STIFF: f64 = 1e7;
@@ -45,7 +45,7 @@ const LOAD: f64 = 1e-3;
 /// `sqrt(tolerance)` (see `quasi_static_error_is_the_step_control`).
 const QS_TOLERANCE: f64 = 1e-7;
 
-/// MODEL.md §7 with the spring `k` (N/m).
+/// docs/model.md §7 with the spring `k` (N/m).
 fn law(k: f64) -> Sintering {
     Sintering::new(SinteringParams {
         stiffness: Stiffness::Constant(k),
@@ -178,7 +178,7 @@ fn check_quasi_static(name: &str, law: &Sintering, radii: [f64; 2], load: f64) {
              neck of u_v alone: {:.3e}",
             d.worst, d.at, d.samples, d.range.0, d.range.1, d.steps.0, d.steps.1, d.worst_viscous
         );
-        // Issue 3: 1e-4 relative over a/R_s in [0.1, 0.9 a_eq/R_s], k_n = 1e7 N/m.
+        // Aim: 1e-4 relative over a/R_s in [0.1, 0.9 a_eq/R_s], k_n = 1e7 N/m.
         assert!(d.worst <= 1e-4, "{name}, {history}: {d:?}");
     }
 }
@@ -376,7 +376,7 @@ fn check_dynamic(name: &str, load: f64) {
         d.kinetic_ratio
     );
     assert!(d.samples > 1000, "{d:?}");
-    // Issue 3: within 1e-3 of the exact neck.
+    // Aim: within 1e-3 of the exact neck.
     assert!(d.worst <= 1e-3, "{name}: {d:?}");
     // Inertia negligible over the window: the out-of-balance force m* d^2u/dt^2 = P - F is at
     // most 1e-3 of the driving force (it changes the dashpot's rate by that fraction).
@@ -447,7 +447,7 @@ fn early_stage_exponents() {
     );
     assert!(t.len() > 100);
     assert!(t[t.len() - 1] / t[0] > 1e4); // four decades
-    // Issue 3: n = 1/6 within 1 %, and u ~ t^(1/3) within 1 %.
+    // Aim: n = 1/6 within 1 %, and u ~ t^(1/3) within 1 %.
     assert!((6.0 * n_a - 1.0).abs() <= 0.01, "n_a = {n_a}");
     assert!((3.0 * n_u - 1.0).abs() <= 0.01, "n_u = {n_u}");
     assert!((3.0 * n_uv - 1.0).abs() <= 0.01, "n_uv = {n_uv}");
@@ -649,7 +649,7 @@ fn config_default_and_issue_example_load() {
             duration: 10.0
         })
     );
-    // The example config of issue 3, key for key.
+    // A config that sets every key.
     let text = r#"
 [particles]
 radii = [5.0e-6, 5.0e-6]

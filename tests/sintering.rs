@@ -1,8 +1,8 @@
-//! The sintering law (MODEL.md §3) at hand-computed values for the parameter set of MODEL.md
+//! The sintering law (docs/model.md §3) at hand-computed values for the parameter set of docs/model.md
 //! §7, its Arrhenius temperature dependence, the equilibrium neck, the choices of sintering
 //! radius and neck law, the time scaling, and the parameter errors.
 //!
-//! Reference numbers are computed here from the formulas of MODEL.md with literal constants
+//! Reference numbers are computed here from the formulas of docs/model.md with literal constants
 //! ([`section7`]), not through the crate, and some are also given as literal numbers
 //! (evaluated beforehand with Python's `math`). The crate's own copy of the set,
 //! [`sinterdem::reference::illustrative_pair`], is checked against them.
@@ -14,7 +14,7 @@ use sinterdem::material::{Damping, NeckLaw, SinteringRadius, Stiffness};
 use sinterdem::reference::{illustrative_pair, least_squares_slope};
 use sinterdem::{ContactModel, Kinematics, MaxwellScheme, MaxwellState, Sintering, SinteringParams, Step};
 
-/// The illustrative parameter set of MODEL.md §7, as literal constants: what the crate's
+/// The illustrative parameter set of docs/model.md §7, as literal constants: what the crate's
 /// defaults and [`illustrative_pair`] must equal.
 mod section7 {
     /// Particle radius R, m.
@@ -63,7 +63,7 @@ fn sin_half() -> f64 {
     (6f64.sqrt() + 2f64.sqrt()) / 4.0
 }
 
-/// MODEL.md §7 spelled out field by field (not through `Default`), so a change of the default
+/// docs/model.md §7 spelled out field by field (not through `Default`), so a change of the default
 /// does not silently change the reference.
 fn section7_params() -> SinteringParams {
     SinteringParams {
@@ -122,7 +122,7 @@ fn illustrative_pair_is_section7() {
 }
 
 /// D_eff at 1673 K: the formula with literal constants (1e-14 relative), the Python value
-/// 2.9600290331891e-30 (1e-12 relative), and MODEL.md's "~ 2.96e-30 m^5/(N s)" to its three
+/// 2.9600290331891e-30 (1e-12 relative), and docs/model.md's "~ 2.96e-30 m^5/(N s)" to its three
 /// digits (|D - 2.96e-30| <= 0.005e-30, half a unit of the last digit).
 #[test]
 fn diffusivity_at_section7() {
@@ -197,7 +197,7 @@ fn evaluation_at_section7() {
     assert_relative_eq!(state.viscous_displacement, v * dt - f_m / K, max_relative = 1e-12);
 }
 
-/// The quasi-static shrinkage rate of MODEL.md §6 is the law's force balance: from the state
+/// The quasi-static shrinkage rate of docs/model.md §6 is the law's force balance: from the state
 /// that carries an external compressive load P (total = P, so F_M = F_s + P), one short step
 /// (r = dt/tau = 1e-6) at du/dt = 8 D_eff [gamma_s (A + B a) + P/pi]/a^4 keeps the Maxwell force
 /// at F_s + P, up to what the change of eta over the step makes of it: the exponential update

@@ -1,4 +1,4 @@
-//! Verification of the bundled solver (issue 5, "Verification"), every check with its stated
+//! Verification of the bundled solver, every check with its stated
 //! tolerance:
 //!
 //! 1. a two-sphere contact run through [`Solver`] equals [`sinterdem::pair::dynamic`] (same
@@ -670,7 +670,7 @@ struct HotPress {
 /// Hot pressing with `Blend<KelvinVoigt, Sintering>`: 64 spheres (r = 10 um, 5900 kg/m^3,
 /// mass scaling 1e6) on a jittered face-centred-cubic lattice (2 x 2 x 4 cells, just apart),
 /// periodic in x and y, between a fixed bottom wall and a servo punch holding 5 MPa. Both laws
-/// with `k_n = 1e5 N/m`; Kelvin-Voigt damping ratio 0.3, sintering with MODEL.md §7 values,
+/// with `k_n = 1e5 N/m`; Kelvin-Voigt damping ratio 0.3, sintering with docs/model.md §7 values,
 /// an elastic-rate damping ratio 0.05 and `time_scale = 1e3`. The punch first compacts with
 /// Kelvin-Voigt alone; the ramp into sintering runs from step 1200 to step 1800; 6000 steps
 /// of `omega dt = 0.2`.
@@ -769,7 +769,7 @@ fn rate_at(run: &HotPress, density: f64) -> f64 {
 /// - the relative density grows with time: sampled every 300 steps, strictly increasing;
 /// - the hotter run is denser at every sample, and at equal densities (0.7085 and 0.7090) its
 ///   densification rate is `D_eff(1773 K)/D_eff(1673 K)` = 2.12 within 10 % (measured 2.08):
-///   in the quasi-static limit time enters only through `D_eff t` (MODEL.md §5).
+///   in the quasi-static limit time enters only through `D_eff t` (docs/model.md §5).
 #[test]
 fn hot_pressing_densifies_faster_when_hotter() {
     let cold = hot_press(1673.0);
@@ -825,7 +825,7 @@ fn hot_pressing_densifies_faster_when_hotter() {
 // 5. Separation and neighbour-list rebuilds
 // ------------------------------------------------------------------------------------------
 
-/// The sintering law on two spheres of MODEL.md §7 (r = 10 um, 5900 kg/m^3), `k_n = 1e4 N/m`,
+/// The sintering law on two spheres of docs/model.md §7 (r = 10 um, 5900 kg/m^3), `k_n = 1e4 N/m`,
 /// 1673 K, with a time step of `omega dt = 0.1`.
 fn sintering_pair_law() -> (Sintering, f64, f64) {
     let r = 10e-6;

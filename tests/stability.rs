@@ -1,4 +1,4 @@
-//! Tests at the failure boundary (issue 4): each method just inside and just outside its
+//! Tests at the failure boundary: each method just inside and just outside its
 //! predicted limit, the predicted limits against the blow-up thresholds found by bisection on
 //! the time step, and the model's own failure (a forward-Euler Maxwell branch at the DEM time
 //! step of an early sintering neck) next to the exponential scheme that survives it.
