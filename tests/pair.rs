@@ -20,7 +20,7 @@
 mod common;
 
 #[allow(dead_code)] // the example's config: these tests use only part of it
-#[path = "../examples/support/sinter_config.rs"]
+#[path = "../cli/src/config/pair.rs"]
 mod sinter_config;
 
 use common::fit_slope;

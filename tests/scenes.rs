@@ -2,7 +2,7 @@
 //! reject unknown keys, the packing generator reaches its fraction without overlaps above its
 //! tolerance and is deterministic, and the observers write well-formed CSV and VTU.
 
-#[path = "../examples/support/scene_config.rs"]
+#[path = "../cli/src/config/scene.rs"]
 mod scene_config;
 
 use glam::DVec3;

@@ -1,71 +1,108 @@
-//! The main job: a unit-level study of two particles, from compaction into sintering, with the
-//! simulated neck growth and shrinkage beside the exact solution.
+//! `sinterdem pair`, the main job: a unit-level study of two particles, from compaction into
+//! sintering, with the simulated neck growth and shrinkage beside the exact solution.
 //!
-//! ```sh
-//! cargo run --release --example sinter_pair -- [--config FILE.toml] [--out FILE.csv] \
-//!     [--chart FILE.svg] [--model dynamic|quasi-static]
-//! ```
-//!
-//! Without arguments it runs the built-in default (MODEL.md §7 material under a constant
-//! compressive load: one second of Kelvin-Voigt compaction, a ten-second blend into sintering,
-//! then four hours of sintering) and writes `results/sinter_pair.csv` and
+//! Without options it runs the built-in default (the illustrative material of docs/model.md
+//! under a constant compressive load: one second of Kelvin-Voigt compaction, a ten-second blend
+//! into sintering, then four hours of sintering) and writes `results/sinter_pair.csv` and
 //! `results/sinter_pair.svg`. Exit status 2 on bad input (nothing is written), 1 when the run
-//! itself fails.
+//! itself fails (the rows so far are written).
 
-#[path = "support/chart.rs"]
-mod chart;
-#[path = "support/progress.rs"]
-mod progress;
-#[path = "support/sinter_config.rs"]
-mod sinter_config;
-
-use progress::Progress;
-use sinter_config::{Config, ConfigError, Model};
+use crate::chart;
+use crate::config::pair::{Config, Model};
+use crate::failure::{Failure, input};
+use crate::progress::Progress;
+use anyhow::{Context as _, anyhow};
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::pair::{self, PairError, Sample, Summary};
 use sinterdem::{Blend, ContactModel, Sintering};
-use std::path::PathBuf;
-use std::process::ExitCode;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-struct Args {
+/// Options of `sinterdem pair`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The study's TOML configuration (every key optional, see docs/pair.md); without it the
+    /// built-in default run.
+    #[arg(long, value_name = "FILE.toml")]
     config: Option<PathBuf>,
+    /// The CSV of the samples, spaced evenly in log(time).
+    #[arg(long, value_name = "FILE.csv", default_value = "results/sinter_pair.csv")]
     out: PathBuf,
+    /// The SVG chart of neck growth and shrinkage.
+    #[arg(long, value_name = "FILE.svg", default_value = "results/sinter_pair.svg")]
     chart: PathBuf,
+    /// The two-particle model, overriding the configuration's [numerics] model.
+    #[arg(long, value_name = "dynamic|quasi-static", value_parser = parse_model)]
     model: Option<Model>,
 }
 
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        config: None,
-        out: PathBuf::from("results/sinter_pair.csv"),
-        chart: PathBuf::from("results/sinter_pair.svg"),
-        model: None,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(a) = it.next() {
-        let mut value = |name: &str| it.next().ok_or_else(|| format!("{name} needs a value"));
-        match a.as_str() {
-            "--config" => args.config = Some(value("--config")?.into()),
-            "--out" => args.out = value("--out")?.into(),
-            "--chart" => args.chart = value("--chart")?.into(),
-            "--model" => {
-                let m = value("--model")?;
-                args.model = Some(Model::from_name(&m).ok_or_else(|| {
-                    format!("--model = {m:?} is not valid: expected \"dynamic\" or \"quasi-static\"")
-                })?);
+fn parse_model(name: &str) -> Result<Model, String> {
+    Model::from_name(name).ok_or_else(|| format!("expected \"dynamic\" or \"quasi-static\", not {name:?}"))
+}
+
+/// Whether `a` and `b` name one existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
+}
+
+/// Runs the study: bad input (exit status 2) before anything is written, then the run, the
+/// outputs and the summary.
+pub fn main(args: &Args) -> Result<(), Failure> {
+    if let Some(config) = &args.config {
+        for (option, path) in [("--out", &args.out), ("--chart", &args.chart)] {
+            if same_file(path, config) {
+                return Err(input(anyhow!(
+                    "{option} {} is the configuration file itself: it would be overwritten",
+                    path.display()
+                )));
             }
-            "-h" | "--help" => {
-                return Err(
-                    "usage: sinter_pair [--config FILE.toml] [--out FILE.csv] [--chart FILE.svg] \
-                            [--model dynamic|quasi-static]"
-                        .into(),
-                );
-            }
-            other => return Err(format!("unknown argument {other:?} (try --help)")),
         }
     }
-    Ok(args)
+    let cfg = Config::load(args.config.as_deref()).map_err(|e| input(anyhow!(e.0)))?;
+    let model = args.model.unwrap_or(cfg.model());
+    let (kv, sintering, ramp) = cfg.laws().map_err(|e| input(anyhow!(e.0)))?;
+    if model == Model::Dynamic {
+        check_dynamic_cost(&cfg).map_err(|e| input(anyhow!(e)))?;
+    }
+
+    let end_time = cfg.end_time();
+    let mut sampler = LogSampler::new(cfg.first_output_time(), end_time, 3000);
+    let mut progress = Progress::new(1.0, 0.2);
+    let floor = cfg.first_output_time();
+    let started = Instant::now();
+    let observe = |s: &Sample| {
+        sampler.push(s, floor);
+        // Log-time progress: a sintering run spends most steps early.
+        let t = s.time;
+        let frac = if t > 0.0 {
+            (t / end_time).log10() / 9.0 + 1.0
+        } else {
+            0.0
+        };
+        progress.show(frac, |elapsed| format!("t = {t:.3e} s  {elapsed:.1} s"));
+    };
+    let result = match ramp {
+        Some(ramp) => {
+            let law = Blend::new(kv, sintering, ramp).expect("ramp validated with the config");
+            run(&cfg, &law, model, observe)
+        }
+        None => run(&cfg, &sintering, model, observe),
+    };
+    let wall = started.elapsed().as_secs_f64();
+    progress.done();
+    let rows = sampler.finish();
+
+    let reference = Reference::new(&cfg, &sintering, &rows);
+    write_outputs(args, &cfg, &rows, &reference)?;
+    let summary = result.with_context(|| {
+        format!(
+            "the run failed ({} rows written so far to {})",
+            rows.len(),
+            args.out.display()
+        )
+    })?;
+    print_summary(&cfg, model, &summary, &reference, &rows, wall, args);
+    Ok(())
 }
 
 /// Keeps the CSV a few thousand rows however many steps a run takes: rows spaced evenly in
@@ -118,86 +155,6 @@ fn run<L: ContactModel>(
             pair::quasi_static(&setup, law, &cfg.quasi_static_options(), cfg.end_time(), observe)
         }
         Model::Dynamic => pair::dynamic(&setup, law, &cfg.dynamic_options(), cfg.end_time(), observe),
-    }
-}
-
-fn main() -> ExitCode {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("sinter_pair: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let cfg = match Config::load(args.config.as_deref()) {
-        Ok(c) => c,
-        Err(ConfigError(e)) => {
-            eprintln!("sinter_pair: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let model = args.model.unwrap_or(cfg.model());
-    let laws = match cfg.laws() {
-        Ok(l) => l,
-        Err(ConfigError(e)) => {
-            eprintln!("sinter_pair: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let (kv, sintering, ramp) = laws;
-    if model == Model::Dynamic {
-        if let Err(e) = check_dynamic_cost(&cfg) {
-            eprintln!("sinter_pair: {e}");
-            return ExitCode::from(2);
-        }
-    }
-
-    let end_time = cfg.end_time();
-    let mut sampler = LogSampler::new(cfg.first_output_time(), end_time, 3000);
-    let mut progress = Progress::new(1.0, 0.2);
-    let floor = cfg.first_output_time();
-    let started = Instant::now();
-    let observe = |s: &Sample| {
-        sampler.push(s, floor);
-        // Log-time progress: a sintering run spends most steps early.
-        let t = s.time;
-        let frac = if t > 0.0 {
-            (t / end_time).log10() / 9.0 + 1.0
-        } else {
-            0.0
-        };
-        progress.show(frac, |elapsed| format!("t = {t:.3e} s  {elapsed:.1} s"));
-    };
-    let result = match ramp {
-        Some(ramp) => {
-            let law = Blend::new(kv, sintering, ramp).expect("ramp validated with the config");
-            run(&cfg, &law, model, observe)
-        }
-        None => run(&cfg, &sintering, model, observe),
-    };
-    let wall = started.elapsed().as_secs_f64();
-    progress.done();
-    let rows = sampler.finish();
-
-    let reference = Reference::new(&cfg, &sintering, &rows);
-    if let Err(e) = write_outputs(&args, &cfg, &rows, &reference) {
-        eprintln!("sinter_pair: {e}");
-        return ExitCode::from(1);
-    }
-    match result {
-        Ok(summary) => {
-            print_summary(&cfg, model, &summary, &reference, &rows, wall, &args);
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("sinter_pair: {e}");
-            eprintln!(
-                "sinter_pair: {} rows written so far to {}",
-                rows.len(),
-                args.out.display()
-            );
-            ExitCode::from(1)
-        }
     }
 }
 
@@ -266,10 +223,10 @@ impl Reference {
     }
 }
 
-fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Reference) -> Result<(), String> {
+fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Reference) -> anyhow::Result<()> {
     for path in [&args.out, &args.chart] {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
     }
     let mut csv = String::from(
@@ -299,7 +256,7 @@ fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Referen
             s.kinetic_energy,
         ));
     }
-    std::fs::write(&args.out, csv).map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    std::fs::write(&args.out, csv).with_context(|| format!("cannot write {}", args.out.display()))?;
 
     let r = cfg.radius_for_ratio();
     let sim: Vec<(f64, f64)> = rows
@@ -363,7 +320,7 @@ fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Referen
         )],
     };
     std::fs::write(&args.chart, chart::render(&[neck, shrinkage]))
-        .map_err(|e| format!("cannot write {}: {e}", args.chart.display()))
+        .with_context(|| format!("cannot write {}", args.chart.display()))
 }
 
 fn print_summary(
@@ -378,7 +335,7 @@ fn print_summary(
     let r = cfg.radius_for_ratio();
     let last = &s.last;
     println!(
-        "sinter_pair: {} model, {} steps ({} rejected), dt in [{:.3e}, {:.3e}] s",
+        "sinterdem pair: {} model, {} steps ({} rejected), dt in [{:.3e}, {:.3e}] s",
         model.name(),
         s.steps,
         s.rejected,

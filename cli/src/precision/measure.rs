@@ -1,7 +1,5 @@
 //! Timing, CSV and fitting helpers of the work-precision study.
 
-#![allow(dead_code)]
-
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::Path;

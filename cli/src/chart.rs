@@ -1,8 +1,6 @@
 //! A small SVG line-chart writer for the examples: log or linear axes, several series per
 //! panel, panels side by side. Plain text output, no fonts or system libraries needed.
 
-#![allow(dead_code)]
-
 use std::fmt::Write as _;
 
 /// How a series is drawn.

@@ -1,6 +1,7 @@
-//! A progress bar on stderr for the examples.
+//! A progress bar on stderr, drawn only when stderr is a terminal: a log file gets no `\r`
+//! lines.
 
-use std::io::Write as _;
+use std::io::{IsTerminal as _, Write as _};
 use std::time::Instant;
 
 /// Redraws one line on stderr, at most every `interval` seconds and not before `delay`.
@@ -9,6 +10,7 @@ pub struct Progress {
     delay: f64,
     interval: f64,
     shown: f64,
+    terminal: bool,
 }
 
 impl Progress {
@@ -19,11 +21,15 @@ impl Progress {
             delay,
             interval,
             shown: 0.0,
+            terminal: std::io::stderr().is_terminal(),
         }
     }
 
     /// Draws the bar at `frac` in [0, 1] followed by `message(elapsed wall seconds)`.
     pub fn show(&mut self, frac: f64, message: impl FnOnce(f64) -> String) {
+        if !self.terminal {
+            return;
+        }
         let elapsed = self.start.elapsed().as_secs_f64();
         if elapsed < self.delay || elapsed - self.shown < self.interval {
             return;

@@ -1,14 +1,12 @@
-//! The two-sphere head-on collision of the LAMMPS peer deck (`../shared/peers/lammps/in.collision`):
+//! The two-sphere head-on collision of the LAMMPS deck `in.collision`:
 //! its parameters, the closed-form restitution and contact time (unclipped and clipped), the
 //! collision integrated by the crate's integrators, and the same deck run in LAMMPS.
-
-#![allow(dead_code)]
 
 use sinterdem::integrate::{Integrator, ResolvedSpringDashpot};
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Step};
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 /// The collision of `in.collision`: two equal spheres, linear spring-dashpot.
@@ -202,12 +200,6 @@ pub fn collide(deck: &Deck, law: &KelvinVoigt, method: Method, dt: f64, phase: f
 /// The LAMMPS pair style of the deck for the clipped or unclipped law.
 pub fn lammps_style(clipped: bool) -> &'static str {
     if clipped { "granhooke_limit" } else { "granhooke" }
-}
-
-/// The deck file, if the peers folder is beside the repository.
-pub fn deck_path() -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/peers/lammps/in.collision");
-    p.is_file().then_some(p)
 }
 
 /// Whether `lmp` runs.

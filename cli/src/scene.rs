@@ -1,10 +1,6 @@
-//! Runs a scene of the bundled solver from a TOML file: a seeded packing in a periodic box
-//! and/or between walls, one contact law, a temperature history, moving or servo-controlled
-//! punches.
-//!
-//! ```sh
-//! cargo run --release --example scene -- examples/scenes/die_compaction.toml
-//! ```
+//! `sinterdem scene FILE.toml`: runs a scene of the bundled solver from a TOML file: a seeded
+//! packing in a periodic box and/or between walls, one contact law, a temperature history,
+//! moving or servo-controlled punches.
 //!
 //! Writes under `results/<scene name>/` (the directory is configurable): `series.csv` (one
 //! row per `series_interval` of simulated time, the columns of
@@ -15,15 +11,11 @@
 //! unknown key, a value out of range, a packing that cannot be generated; nothing is
 //! written), 1 when the run itself fails (what was written so far stays).
 
-#[path = "support/chart.rs"]
-mod chart;
-#[path = "support/progress.rs"]
-mod progress;
-#[path = "support/scene_config.rs"]
-mod scene_config;
-
-use progress::Progress;
-use scene_config::{Scene, SceneLaw};
+use crate::chart;
+use crate::config::scene::{Scene, SceneLaw};
+use crate::failure::{Failure, input};
+use crate::progress::Progress;
+use anyhow::{Context as _, anyhow};
 use sinterdem::ContactModel;
 use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
@@ -31,8 +23,15 @@ use sinterdem::solver::{Solver, SolverParams};
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::Instant;
+
+/// Options of `sinterdem scene`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scene file (every key: docs/scenes.md; examples in examples/scenes/).
+    #[arg(value_name = "FILE.toml")]
+    file: PathBuf,
+}
 
 /// What the run reports at the end.
 struct Summary {
@@ -41,28 +40,25 @@ struct Summary {
     dt_range: (f64, f64),
     records: Vec<SeriesRecord>,
     snapshots: usize,
-    failure: Option<String>,
+    failure: Option<anyhow::Error>,
 }
 
-fn create(path: &Path) -> Result<BufWriter<File>, String> {
+fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
     File::create(path)
         .map(BufWriter::new)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The run loop, monomorphised for the scene's law.
-fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) -> Result<Summary, String> {
-    let io = |e: std::io::Error| format!("writing under {}: {e}", dir.display());
-    let particles = packing
-        .particles(scene.density, scene.mass_scaling)
-        .map_err(|e| e.to_string())?;
-    let domain = packing.domain().map_err(|e| e.to_string())?;
+fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) -> anyhow::Result<Summary> {
+    let io = |e: std::io::Error| anyhow::Error::new(e).context(format!("writing under {}", dir.display()));
+    let particles = packing.particles(scene.density, scene.mass_scaling)?;
+    let domain = packing.domain()?;
     let walls = scene
         .walls
         .iter()
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
+        .collect::<Result<Vec<_>, _>>()?;
     let params = SolverParams {
         integrator: scene.integrator,
         time_step: scene.time_step,
@@ -71,12 +67,12 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         temperature: scene.temperature.clone(),
         box_control: scene.box_control.clone(),
     };
-    let mut solver = Solver::new(law, particles, domain, walls, params).map_err(|e| e.to_string())?;
+    let mut solver = Solver::new(law, particles, domain, walls, params)?;
     let mut series =
         SeriesWriter::with_wall_names(create(&dir.join("series.csv"))?, &scene.wall_names()).map_err(io)?;
     let mut records = Vec::new();
     let mut snapshots: Vec<(f64, String)> = Vec::new();
-    let snapshot = |solver: &Solver<L>, snapshots: &mut Vec<(f64, String)>| -> Result<(), String> {
+    let snapshot = |solver: &Solver<L>, snapshots: &mut Vec<(f64, String)>| -> anyhow::Result<()> {
         let file = format!("snapshot_{:05}.vtu", snapshots.len());
         let mut out = create(&dir.join(&file))?;
         write_vtu(&mut out, solver).map_err(io)?;
@@ -88,7 +84,7 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         let r = SeriesRecord::of(solver);
         series.write(&r).map_err(io)?;
         records.push(r);
-        Ok::<(), String>(())
+        anyhow::Ok(())
     };
     record(&solver, &mut series, &mut records)?;
     if scene.snapshot_interval > 0.0 {
@@ -105,7 +101,7 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         let dt = solver.dt();
         dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
         if let Err(e) = solver.step() {
-            failure = Some(e.to_string());
+            failure = Some(e.into());
             break;
         }
         let t = solver.time();
@@ -183,7 +179,7 @@ fn axis(column: &str) -> (String, f64) {
     (label, scale)
 }
 
-fn write_chart(scene: &Scene, records: &[SeriesRecord], path: &Path) -> Result<(), String> {
+fn write_chart(scene: &Scene, records: &[SeriesRecord], path: &Path) -> anyhow::Result<()> {
     let names = scene.wall_names();
     let c = &scene.chart;
     let (x_label, x_scale) = axis(&c.x);
@@ -226,7 +222,7 @@ fn write_chart(scene: &Scene, records: &[SeriesRecord], path: &Path) -> Result<(
         log_y: c.log_y,
         series,
     };
-    std::fs::write(path, chart::render(&[panel])).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    std::fs::write(path, chart::render(&[panel])).with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
@@ -308,30 +304,14 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
     );
 }
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let path = match args.as_slice() {
-        [p] if p != "-h" && p != "--help" => PathBuf::from(p),
-        _ => {
-            eprintln!("usage: scene FILE.toml   (scene keys: docs/scenes.md)");
-            return ExitCode::from(2);
-        }
-    };
-    let scene = match Scene::load(&path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("scene: {e}");
-            return ExitCode::from(2);
-        }
-    };
+/// Loads, checks and generates the scene (bad input: exit status 2), then runs it.
+pub fn main(args: &Args) -> Result<(), Failure> {
+    let scene = Scene::load(&args.file).map_err(|e| input(anyhow!(e.0)))?;
     let t0 = Instant::now();
-    let packing = match scene.packing.generate() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("scene: {}: [packing] {e}", scene.source);
-            return ExitCode::from(2);
-        }
-    };
+    let packing = scene
+        .packing
+        .generate()
+        .map_err(|e| input(anyhow!("{}: [packing] {e}", scene.source)))?;
     eprintln!(
         "scene {}: packing of {} spheres at fraction {:.3} in {:.2} s",
         scene.name,
@@ -340,10 +320,7 @@ fn main() -> ExitCode {
         t0.elapsed().as_secs_f64()
     );
     let dir = scene.output_dir();
-    if let Err(e) = std::fs::create_dir_all(&dir) {
-        eprintln!("scene: cannot create {}: {e}", dir.display());
-        return ExitCode::from(1);
-    }
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     // Old snapshots of an earlier run of the same scene would mix with the new ones.
     if let Ok(entries) = std::fs::read_dir(&dir) {
         for e in entries.flatten() {
@@ -354,28 +331,15 @@ fn main() -> ExitCode {
             }
         }
     }
-    let result = match scene.law {
+    let summary = match scene.law {
         SceneLaw::KelvinVoigt(law) => run(&scene, law, &packing, &dir),
         SceneLaw::Sintering(law) => run(&scene, law, &packing, &dir),
         SceneLaw::Blend(law) => run(&scene, law, &packing, &dir),
-    };
-    let summary = match result {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("scene: {e}");
-            return ExitCode::from(1);
-        }
-    };
-    if let Err(e) = write_chart(&scene, &summary.records, &dir.join("chart.svg")) {
-        eprintln!("scene: {e}");
-        return ExitCode::from(1);
-    }
+    }?;
+    write_chart(&scene, &summary.records, &dir.join("chart.svg"))?;
     print_summary(&scene, &packing, &summary, &dir);
-    match &summary.failure {
-        None => ExitCode::SUCCESS,
-        Some(e) => {
-            eprintln!("scene: the run stopped: {e}");
-            ExitCode::from(1)
-        }
+    match summary.failure {
+        None => Ok(()),
+        Some(e) => Err(e.context("the run stopped").into()),
     }
 }

@@ -1,0 +1,88 @@
+//! `sinterdem precision`: speed against accuracy, and where the methods fail.
+//!
+//! Writes CSV tables and SVG charts into `docs/charts/` (or `--out DIR`):
+//!
+//! 1. `collision.{csv,svg}`, `collision_cost.svg`: the Kelvin-Voigt two-sphere collision of the
+//!    LAMMPS `in.collision` deck: restitution and contact-time errors against the time step and
+//!    against the wall time per collision, for each crate integrator and the resolved contact,
+//!    clipped and unclipped, averaged over the phase of the contact onset within a step; with
+//!    LAMMPS (`gran/hooke`, with and without `limit_damping`) at the same steps where `lmp` is
+//!    installed and `--lammps-deck` names the deck.
+//! 2. `maxwell.{csv,svg}`: the Maxwell element under constant and sinusoidal velocity, error
+//!    against cost for the four update schemes.
+//! 3. `sintering.{csv,svg}`: two-particle free sintering to `a/R = 0.5`, error in the time to
+//!    reach it against wall time, dynamic model (several steps and mass scalings) and
+//!    quasi-static model (several tolerances), against `pair::exact`.
+//! 4. `stability_map.{csv,svg}`: measured stable and unstable points in the plane
+//!    (`omega dt`, `dt/tau`) for every particle integrator and Maxwell scheme, with the
+//!    predicted boundaries.
+//!
+//! Timings are medians of repeated runs with the results passed through `black_box`. Any
+//! failure exits with status 1.
+
+mod collision;
+mod deck;
+mod map;
+mod maxwell;
+mod measure;
+mod sintering;
+
+use crate::failure::Failure;
+use anyhow::Context as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The four studies, by the name `--only` takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Study {
+    /// The two-sphere collision.
+    Collision,
+    /// The Maxwell element under prescribed velocity.
+    Maxwell,
+    /// Two-particle free sintering to a/R = 0.5.
+    Sintering,
+    /// The stability map.
+    Map,
+}
+
+/// Options of `sinterdem precision`.
+#[derive(Debug, clap::Args)]
+pub struct Options {
+    /// Fewer points and repetitions: a smoke run whose charts are not for committing.
+    #[arg(long)]
+    quick: bool,
+    /// The folder of the CSV tables and SVG charts.
+    #[arg(long, value_name = "DIR", default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/charts"))]
+    out: PathBuf,
+    /// Runs one study only.
+    #[arg(long, value_enum, value_name = "STUDY")]
+    only: Option<Study>,
+    /// The LAMMPS `in.collision` deck: with `lmp` installed, the collision study runs it at
+    /// the same steps and phases.
+    #[arg(long, value_name = "FILE")]
+    lammps_deck: Option<PathBuf>,
+}
+
+/// The options are the subcommand's arguments.
+pub use Options as Args;
+
+/// Runs the studies asked for, one after the other.
+pub fn main(options: &Options) -> Result<(), Failure> {
+    std::fs::create_dir_all(&options.out)
+        .with_context(|| format!("cannot create {}", options.out.display()))?;
+    let start = Instant::now();
+    type Run = fn(&Options) -> anyhow::Result<()>;
+    let studies: [(Study, &str, Run); 4] = [
+        (Study::Collision, "collision", collision::collision_study),
+        (Study::Maxwell, "maxwell", maxwell::maxwell_study),
+        (Study::Sintering, "sintering", sintering::sintering_study),
+        (Study::Map, "map", map::stability_map),
+    ];
+    for (study, name, run) in studies {
+        if options.only.is_none_or(|o| o == study) {
+            run(options).with_context(|| format!("the {name} study failed"))?;
+            eprintln!("[{:.1} s] {name} done", start.elapsed().as_secs_f64());
+        }
+    }
+    Ok(())
+}
