@@ -1,4 +1,4 @@
-//! A small SVG line-chart writer for the examples: log or linear axes, several series per
+//! A small SVG line-chart writer for the command: log or linear axes, several series per
 //! panel, panels side by side. Plain text output, no fonts or system libraries needed.
 
 use std::fmt::Write as _;

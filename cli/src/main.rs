@@ -57,7 +57,12 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("sinterdem {name}: error: {:?}", failure.error);
+            // The chain of causes without a backtrace, whatever RUST_BACKTRACE says: the reader
+            // is a user with a bad file, not a developer.
+            eprintln!("sinterdem {name}: error: {}", failure.error);
+            for cause in failure.error.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
             ExitCode::from(failure.status)
         }
     }

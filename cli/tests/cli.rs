@@ -1,0 +1,272 @@
+//! The `sinterdem` command as a user runs it: help, exit statuses, error reports and the files
+//! written. Every run here is short (seconds in a debug build).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const EXE: &str = env!("CARGO_BIN_EXE_sinterdem");
+
+/// A scratch folder of its own for one test, removed and made anew.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sinterdem-cli-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("writable temporary directory");
+    dir
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(EXE)
+        .args(args)
+        .output()
+        .expect("the sinterdem binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 temporary path")
+}
+
+#[track_caller]
+fn assert_contains(haystack: &str, needles: &[&str]) {
+    for needle in needles {
+        assert!(haystack.contains(needle), "{needle:?} missing from:\n{haystack}");
+    }
+}
+
+/// The pair study's CSV header, as the old example wrote it.
+const PAIR_HEADER: &str = "time,overlap,viscous_displacement,neck_radius,force_total,force_maxwell,\
+force_driving,force_damping,force_elastic,viscosity,temperature,external_force,dissipated,\
+kinetic_energy,reference_neck_radius";
+
+/// A pair study of the built-in default shortened to 60 s: compaction, the blend and fifty
+/// seconds of sintering under the load.
+const SHORT_PAIR: &str = "[process]\nend_time = 60.0\n[numerics]\ntolerance = 1e-5\n";
+
+#[test]
+fn help_of_every_subcommand_names_its_options() {
+    let cases: [(&[&str], &[&str]); 5] = [
+        (&["--help"], &["pair", "scene", "precision", "packing"]),
+        (&["pair", "--help"], &["--config", "--out", "--chart", "--model"]),
+        (&["scene", "--help"], &["FILE.toml"]),
+        (
+            &["precision", "--help"],
+            &["--quick", "--out", "--only", "--lammps-deck"],
+        ),
+        (
+            &["packing", "--help"],
+            &["--data", "--steps", "--threads", "--integrator"],
+        ),
+    ];
+    for (args, options) in cases {
+        let out = run(args);
+        assert!(out.status.success(), "{args:?}: {:?}", out.status);
+        let help = text(&out.stdout);
+        assert_contains(&help, &["Usage: sinterdem"]);
+        assert_contains(&help, options);
+    }
+}
+
+#[test]
+fn short_pair_run_writes_the_csv_and_the_chart() {
+    let dir = scratch("pair");
+    let config = dir.join("short.toml");
+    std::fs::write(&config, SHORT_PAIR).unwrap();
+    let (csv, svg) = (dir.join("out/pair.csv"), dir.join("out/pair.svg"));
+    let out = run(&[
+        "pair",
+        "--config",
+        path(&config),
+        "--out",
+        path(&csv),
+        "--chart",
+        path(&svg),
+    ]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    // A log is not a terminal: no progress bar lines.
+    assert!(!text(&out.stderr).contains('\r'), "{}", text(&out.stderr));
+    assert_contains(
+        &text(&out.stdout),
+        &["sinterdem pair: quasi-static model", "final a/R"],
+    );
+    let table = std::fs::read_to_string(&csv).expect("the CSV");
+    let mut lines = table.lines();
+    assert_eq!(lines.next(), Some(PAIR_HEADER));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 100, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r.len() == 15));
+    let last = rows.last().unwrap();
+    let time: f64 = last[0].parse().unwrap();
+    assert!((time - 60.0).abs() < 1e-9, "last row at t = {time}");
+    // After the blend (11 s) under a constant load the exact reference applies.
+    assert!(!last[14].is_empty(), "no reference neck in the last row");
+    let chart = std::fs::read_to_string(&svg).expect("the chart");
+    assert!(chart.starts_with("<svg") && chart.contains("Neck growth"));
+}
+
+#[test]
+fn bad_config_exits_2_naming_file_key_value_and_range() {
+    let dir = scratch("bad-config");
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "[numerics]\ntolerance = 0.5\n").unwrap();
+    let csv = dir.join("never.csv");
+    let out = run(&["pair", "--config", path(&config), "--out", path(&csv)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(
+        &text(&out.stderr),
+        &[path(&config), "tolerance", "0.5", "(0, 0.1]"],
+    );
+    assert!(!csv.exists(), "bad input wrote the CSV");
+
+    let out = run(&["pair", "--config", path(&dir.join("absent.toml"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(&text(&out.stderr), &["absent.toml", "cannot read"]);
+}
+
+#[test]
+fn out_equal_to_config_is_refused() {
+    let dir = scratch("out-is-config");
+    let config = dir.join("short.toml");
+    std::fs::write(&config, SHORT_PAIR).unwrap();
+    for option in ["--out", "--chart"] {
+        let out = run(&["pair", "--config", path(&config), option, path(&config)]);
+        assert_eq!(out.status.code(), Some(2), "{option}");
+        assert_contains(&text(&out.stderr), &[option, "configuration file"]);
+        assert_eq!(std::fs::read_to_string(&config).unwrap(), SHORT_PAIR);
+    }
+}
+
+#[test]
+fn bad_options_exit_2() {
+    let cases: [&[&str]; 5] = [
+        &["pair", "--model", "static"],
+        &["pair", "--frobnicate"],
+        &["scene"],
+        &["packing", "--steps", "10"],
+        &["packing", "--data", "x.data", "--steps", "0"],
+    ];
+    for args in cases {
+        assert_eq!(run(args).status.code(), Some(2), "{args:?}");
+    }
+    let out = run(&[
+        "packing",
+        "--data",
+        "x",
+        "--steps",
+        "1",
+        "--integrator",
+        "leapfrog",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(&text(&out.stderr), &["leapfrog", "velocity-verlet"]);
+}
+
+#[test]
+fn scene_with_an_unknown_key_exits_2_naming_it() {
+    let dir = scratch("bad-scene");
+    let scene = dir.join("bad.toml");
+    let good = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/scenes/die_compaction.toml"
+    ))
+    .unwrap();
+    std::fs::write(
+        &scene,
+        good.replace("speed = 0.02", "speed = 0.02\nfriction = 0.3"),
+    )
+    .unwrap();
+    let out = run(&["scene", path(&scene)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(&text(&out.stderr), &[path(&scene), "friction", "speed"]);
+}
+
+#[test]
+fn tiny_scene_runs_and_writes_its_series() {
+    let dir = scratch("scene");
+    let scene = dir.join("tiny.toml");
+    let file = format!(
+        "name = \"tiny\"\n[packing]\ncount = 20\nsizes = \"uniform\"\nmin_radius = 8e-6\n\
+         max_radius = 12e-6\nfraction = 0.4\nseed = 3\n[material]\ndensity = 5900.0\n\
+         [law]\nkind = \"kelvin-voigt\"\n[law.kelvin_voigt]\nstiffness = 1e4\n\
+         [process]\nend_time = 2e-6\ntemperature = 293.15\n[numerics]\nmax_time_step = 1e-8\n\
+         [output]\ndirectory = {:?}\nseries_interval = 5e-7\nsnapshot_interval = 0.0\n",
+        path(&dir)
+    );
+    std::fs::write(&scene, file).unwrap();
+    let out = run(&["scene", path(&scene)]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    let series = std::fs::read_to_string(dir.join("tiny/series.csv")).expect("series.csv");
+    assert!(series.starts_with("time,"), "{series}");
+    // The header, the row at t = 0 and one per 5e-7 s.
+    assert_eq!(series.lines().count(), 1 + 5, "{series}");
+    assert!(dir.join("tiny/chart.svg").is_file());
+}
+
+#[test]
+fn packing_prints_the_summary_line() {
+    let dir = scratch("packing");
+    let data = dir.join("two.data");
+    // Two 1 mm spheres of the packing deck just touching in a periodic box.
+    std::fs::write(
+        &data,
+        "two spheres\n\n2 atoms\n0 0.01 xlo xhi\n0 0.01 ylo yhi\n0 0.01 zlo zhi\n\nAtoms # sphere\n\n\
+         1 1 0.002 2500 0.004 0.005 0.005\n2 1 0.002 2500 0.00599 0.005 0.005\n",
+    )
+    .unwrap();
+    let out = run(&[
+        "packing",
+        "--data",
+        path(&data),
+        "--steps",
+        "20",
+        "--threads",
+        "2",
+    ]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    let line = text(&out.stdout);
+    let fields: Vec<&str> = line.trim_end().split(' ').collect();
+    assert_eq!(fields[0], "sinterdem");
+    let keys: Vec<&str> = fields[1..].iter().map(|f| f.split('=').next().unwrap()).collect();
+    assert_eq!(
+        keys,
+        [
+            "N",
+            "steps",
+            "threads",
+            "loop_s",
+            "particle_steps_per_s",
+            "ke_end",
+            "contacts_per_particle_end"
+        ]
+    );
+    assert_contains(&line, &["N=2 ", "steps=20 ", "threads=2 "]);
+    // `%.8e` as LAMMPS prints it: a signed exponent of at least two digits.
+    let ke = fields[6].strip_prefix("ke_end=").unwrap();
+    assert!(ke.contains("e-") || ke.contains("e+"), "{ke}");
+
+    let out = run(&[
+        "packing",
+        "--data",
+        path(&dir.join("absent.data")),
+        "--steps",
+        "1",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_contains(&text(&out.stderr), &["absent.data"]);
+}
+
+#[test]
+fn precision_quick_maxwell_study_writes_its_table() {
+    let dir = scratch("precision");
+    let out = run(&["precision", "--quick", "--only", "maxwell", "--out", path(&dir)]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    let table = std::fs::read_to_string(dir.join("maxwell.csv")).expect("maxwell.csv");
+    assert!(
+        table.starts_with("loading,scheme,dt_over_tau,max_error,wall_s\n"),
+        "{table}"
+    );
+    assert!(dir.join("maxwell.svg").is_file());
+    assert!(!dir.join("collision.csv").exists(), "--only ran another study");
+}
