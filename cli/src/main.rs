@@ -9,8 +9,8 @@
 //! ```
 
 mod chart;
-mod config;
 mod failure;
+mod input;
 mod packing;
 mod pair;
 mod precision;

@@ -8,13 +8,14 @@
 //! itself fails (the rows so far are written).
 
 use crate::chart;
-use crate::config::pair::{Config, Model};
 use crate::failure::{Failure, input};
+use crate::input::read_toml;
 use crate::progress::Progress;
 use anyhow::{Context as _, anyhow};
 use sinterdem::pair::exact::ExactNeck;
-use sinterdem::pair::{self, PairError, Sample, Summary};
-use sinterdem::{Blend, ContactModel, Sintering};
+use sinterdem::pair::{self, Model, PairError, Sample, Summary};
+use sinterdem::spec::{LawVisitor, PairSpec, PairStudy};
+use sinterdem::{ContactModel, Sintering};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -58,9 +59,9 @@ pub fn main(args: &Args) -> Result<(), Failure> {
             }
         }
     }
-    let cfg = Config::load(args.config.as_deref()).map_err(|e| input(anyhow!(e.0)))?;
+    let cfg = load(args.config.as_deref()).map_err(input)?;
     let model = args.model.unwrap_or(cfg.model());
-    let (kv, sintering, ramp) = cfg.laws().map_err(|e| input(anyhow!(e.0)))?;
+    let (_, sintering, _) = cfg.laws();
     if model == Model::Dynamic {
         check_dynamic_cost(&cfg).map_err(|e| input(anyhow!(e)))?;
     }
@@ -81,13 +82,11 @@ pub fn main(args: &Args) -> Result<(), Failure> {
         };
         progress.show(frac, |elapsed| format!("t = {t:.3e} s  {elapsed:.1} s"));
     };
-    let result = match ramp {
-        Some(ramp) => {
-            let law = Blend::new(kv, sintering, ramp).expect("ramp validated with the config");
-            run(&cfg, &law, model, observe)
-        }
-        None => run(&cfg, &sintering, model, observe),
-    };
+    let result = cfg.law().visit(Run {
+        cfg: &cfg,
+        model,
+        observe,
+    });
     let wall = started.elapsed().as_secs_f64();
     progress.done();
     let rows = sampler.finish();
@@ -143,18 +142,37 @@ impl LogSampler {
     }
 }
 
-fn run<L: ContactModel>(
-    cfg: &Config,
-    law: &L,
+/// The study at `path`, or the built-in default.
+fn load(path: Option<&Path>) -> anyhow::Result<PairStudy> {
+    match path {
+        None => PairSpec::default()
+            .build()
+            .map_err(|e| anyhow!("built-in default: {e}")),
+        Some(path) => read_toml::<PairSpec>(path, "config")?
+            .build()
+            .map_err(|e| anyhow!("{}: {e}", path.display())),
+    }
+}
+
+/// The run of the study's law (the blend, or the sintering law alone), monomorphised for it.
+struct Run<'a, F> {
+    cfg: &'a PairStudy,
     model: Model,
-    observe: impl FnMut(&Sample),
-) -> Result<Summary, PairError> {
-    let setup = cfg.setup();
-    match model {
-        Model::QuasiStatic => {
-            pair::quasi_static(&setup, law, &cfg.quasi_static_options(), cfg.end_time(), observe)
+    observe: F,
+}
+
+impl<F: FnMut(&Sample)> LawVisitor for Run<'_, F> {
+    type Output = Result<Summary, PairError>;
+
+    fn visit<L: ContactModel>(self, law: L) -> Self::Output {
+        let Self { cfg, model, observe } = self;
+        let setup = cfg.setup();
+        match model {
+            Model::QuasiStatic => {
+                pair::quasi_static(&setup, &law, &cfg.quasi_static_options(), cfg.end_time(), observe)
+            }
+            Model::Dynamic => pair::dynamic(&setup, &law, &cfg.dynamic_options(), cfg.end_time(), observe),
         }
-        Model::Dynamic => pair::dynamic(&setup, law, &cfg.dynamic_options(), cfg.end_time(), observe),
     }
 }
 
@@ -163,16 +181,16 @@ const MAX_DYNAMIC_STEPS: f64 = 2.0e8;
 
 /// Refuses a dynamic run whose elastic time step would need more than [`MAX_DYNAMIC_STEPS`]
 /// steps, and says which mass scaling would fit (dt grows as its square root).
-fn check_dynamic_cost(cfg: &Config) -> Result<(), String> {
-    let n = &cfg.numerics;
+fn check_dynamic_cost(cfg: &PairStudy) -> Result<(), String> {
+    let n = &cfg.spec().numerics;
     let dt = if n.time_step > 0.0 {
         n.time_step
     } else {
         let setup = cfg.setup();
         let [m1, m2] = setup.masses(n.mass_scaling);
         let m_eff = m1 * m2 / (m1 + m2);
-        let k = cfg.contact.stiffness;
-        let c = 2.0 * cfg.contact.damping_ratio * (k * m_eff).sqrt();
+        let k = cfg.spec().contact.stiffness;
+        let c = 2.0 * cfg.spec().contact.damping_ratio * (k * m_eff).sqrt();
         n.safety_factor * sinterdem::stability::oscillator_critical_step(n.integrator, k, c, m_eff)
     };
     let steps = cfg.end_time() / dt;
@@ -195,7 +213,7 @@ struct Reference {
 }
 
 impl Reference {
-    fn new(cfg: &Config, sintering: &Sintering, rows: &[Sample]) -> Self {
+    fn new(cfg: &PairStudy, sintering: &Sintering, rows: &[Sample]) -> Self {
         let Some(load) = cfg.constant_load() else {
             return Self { exact: None };
         };
@@ -214,7 +232,7 @@ impl Reference {
         }
     }
 
-    fn neck_at(&self, cfg: &Config, t: f64) -> Option<f64> {
+    fn neck_at(&self, cfg: &PairStudy, t: f64) -> Option<f64> {
         let (exact, t0) = self.exact.as_ref()?;
         if t < *t0 {
             return None;
@@ -223,7 +241,7 @@ impl Reference {
     }
 }
 
-fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Reference) -> anyhow::Result<()> {
+fn write_outputs(args: &Args, cfg: &PairStudy, rows: &[Sample], reference: &Reference) -> anyhow::Result<()> {
     for path in [&args.out, &args.chart] {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -324,7 +342,7 @@ fn write_outputs(args: &Args, cfg: &Config, rows: &[Sample], reference: &Referen
 }
 
 fn print_summary(
-    cfg: &Config,
+    cfg: &PairStudy,
     model: Model,
     s: &Summary,
     reference: &Reference,

@@ -12,14 +12,15 @@
 //! written), 1 when the run itself fails (what was written so far stays).
 
 use crate::chart;
-use crate::config::scene::{Scene, SceneLaw};
 use crate::failure::{Failure, input};
+use crate::input::read_toml;
 use crate::progress::Progress;
 use anyhow::{Context as _, anyhow};
 use sinterdem::ContactModel;
+use sinterdem::solver::Solver;
 use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
-use sinterdem::solver::{Solver, SolverParams};
+use sinterdem::spec::{LawVisitor, Scene, SceneSpec};
 use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
@@ -49,6 +50,29 @@ fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// The scene file at `path`, named after it when it gives no name.
+fn load(path: &Path) -> anyhow::Result<Scene> {
+    let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy());
+    read_toml::<SceneSpec>(path, "scene file")?
+        .build(&stem)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The run of a scene, handed the scene's law.
+struct Run<'a> {
+    scene: &'a Scene,
+    packing: &'a Packing,
+    dir: &'a Path,
+}
+
+impl LawVisitor for Run<'_> {
+    type Output = anyhow::Result<Summary>;
+
+    fn visit<L: ContactModel>(self, law: L) -> Self::Output {
+        run(self.scene, law, self.packing, self.dir)
+    }
+}
+
 /// The run loop, monomorphised for the scene's law.
 fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) -> anyhow::Result<Summary> {
     let io = |e: std::io::Error| anyhow::Error::new(e).context(format!("writing under {}", dir.display()));
@@ -59,15 +83,7 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         .iter()
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
         .collect::<Result<Vec<_>, _>>()?;
-    let params = SolverParams {
-        integrator: scene.integrator,
-        time_step: scene.time_step,
-        skin: scene.skin,
-        gravity: scene.gravity,
-        temperature: scene.temperature.clone(),
-        box_control: scene.box_control.clone(),
-    };
-    let mut solver = Solver::new(law, particles, domain, walls, params)?;
+    let mut solver = Solver::new(law, particles, domain, walls, scene.solver_params())?;
     let mut series =
         SeriesWriter::with_wall_names(create(&dir.join("series.csv"))?, &scene.wall_names()).map_err(io)?;
     let mut records = Vec::new();
@@ -306,12 +322,12 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
 
 /// Loads, checks and generates the scene (bad input: exit status 2), then runs it.
 pub fn main(args: &Args) -> Result<(), Failure> {
-    let scene = Scene::load(&args.file).map_err(|e| input(anyhow!(e.0)))?;
+    let scene = load(&args.file).map_err(input)?;
     let t0 = Instant::now();
     let packing = scene
         .packing
         .generate()
-        .map_err(|e| input(anyhow!("{}: [packing] {e}", scene.source)))?;
+        .map_err(|e| input(anyhow!("{}: [packing] {e}", args.file.display())))?;
     eprintln!(
         "scene {}: packing of {} spheres at fraction {:.3} in {:.2} s",
         scene.name,
@@ -331,11 +347,11 @@ pub fn main(args: &Args) -> Result<(), Failure> {
             }
         }
     }
-    let summary = match scene.law {
-        SceneLaw::KelvinVoigt(law) => run(&scene, law, &packing, &dir),
-        SceneLaw::Sintering(law) => run(&scene, law, &packing, &dir),
-        SceneLaw::Blend(law) => run(&scene, law, &packing, &dir),
-    }?;
+    let summary = scene.law.visit(Run {
+        scene: &scene,
+        packing: &packing,
+        dir: &dir,
+    })?;
     write_chart(&scene, &summary.records, &dir.join("chart.svg"))?;
     print_summary(&scene, &packing, &summary, &dir);
     match summary.failure {
