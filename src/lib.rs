@@ -37,6 +37,10 @@
 //! The equations, units and sign conventions are in each law's documentation and in
 //! `docs/model.md`. With the `serde` feature, the `spec` module reads laws, scenes and two-particle
 //! studies from files (the keys are in `docs/scenes.md` and `docs/pair.md`).
+//! [`reference`](mod@reference) holds the exact solutions the laws are tested against (a
+//! Kelvin-Voigt collision, the Maxwell element's relaxation and creep), the model's
+//! illustrative parameter set and [`reference::check_contract`], the conformance suite a new
+//! law runs in its own tests.
 
 pub mod error;
 pub mod geometry;
@@ -45,6 +49,7 @@ pub mod law;
 pub mod material;
 pub mod neighbour;
 pub mod pair;
+pub mod reference;
 pub mod schedule;
 pub mod solver;
 #[cfg(feature = "serde")]
