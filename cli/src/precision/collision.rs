@@ -4,8 +4,9 @@
 
 use super::Options;
 use super::deck::{self as collision, Deck, Method, Outcome};
-use super::measure::{self, Csv, e, fit_order, median_time};
+use super::measure::{self, Csv, e, median_time};
 use crate::chart::{self, COLORS, Panel, Series, Style};
+use sinterdem::reference::convergence_order;
 use std::path::Path;
 
 /// Steps per unclipped contact time swept by the collision study.
@@ -116,7 +117,8 @@ fn lammps_points(
 
 pub fn collision_study(options: &Options) -> anyhow::Result<()> {
     let deck = Deck::PEER;
-    let tc = deck.tc_unclipped();
+    let exact = deck.collision();
+    let tc = exact.contact_time_unclipped();
     let n_phases = if options.quick { 8 } else { 32 };
     let reps = if options.quick { 5 } else { 41 };
     let ph = phases(n_phases);
@@ -128,12 +130,12 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
         "collision: m* = {:.6e} kg, omega0 = {:.6e} 1/s, xi = {:.6}, t_c = {:.6e} s, e = {:.6} \
          (clipped: t_c = {:.6e} s, e = {:.6}); t_c/74 = {:.6e} s",
         deck.m_eff(),
-        deck.omega0(),
-        deck.xi(),
+        exact.omega0(),
+        exact.damping_ratio,
         tc,
-        deck.e_unclipped(),
-        deck.tc_clipped(),
-        deck.e_clipped(),
+        exact.restitution_unclipped(),
+        exact.contact_time_clipped(),
+        exact.restitution_clipped(),
         tc / PEER_STEPS
     );
     let mut csv = Csv::new(
@@ -218,8 +220,8 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
             .unwrap_or(0);
         let p = points[at];
         let tail = &points[points.len().saturating_sub(4)..];
-        let order_e = fit_order(&tail.iter().map(|q| (q.dt, q.e_mean)).collect::<Vec<_>>());
-        let order_t = fit_order(&tail.iter().map(|q| (q.dt, q.tc_mean)).collect::<Vec<_>>());
+        let order_e = convergence_order(&tail.iter().map(|q| (q.dt, q.e_mean)).collect::<Vec<_>>());
+        let order_t = convergence_order(&tail.iter().map(|q| (q.dt, q.tc_mean)).collect::<Vec<_>>());
         let vv = all
             .iter()
             .find(|(c, n, _)| c == clipped && n == "velocity-verlet")

@@ -1,9 +1,10 @@
 //! The two-sphere head-on collision of the LAMMPS deck `in.collision`:
-//! its parameters, the closed-form restitution and contact time (unclipped and clipped), the
-//! collision integrated by the crate's integrators, and the same deck run in LAMMPS.
+//! its parameters (the closed-form restitution and contact time are
+//! `sinterdem::reference::KelvinVoigtCollision`'s), the collision integrated by the crate's integrators, and the same deck run in LAMMPS.
 
 use sinterdem::integrate::{Integrator, ResolvedSpringDashpot};
 use sinterdem::material::{Damping, Stiffness};
+use sinterdem::reference::KelvinVoigtCollision;
 use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Step};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -43,49 +44,24 @@ impl Deck {
     pub fn c_n(&self) -> f64 {
         self.m_eff() * self.gamma_n
     }
-    pub fn omega0(&self) -> f64 {
-        (self.k / self.m_eff()).sqrt()
-    }
-    pub fn xi(&self) -> f64 {
-        self.gamma_n / (2.0 * self.omega0())
-    }
-    fn omega_d(&self) -> f64 {
-        self.omega0() * (1.0 - self.xi().powi(2)).sqrt()
-    }
-
-    /// Unclipped restitution `exp(-pi xi/sqrt(1 - xi^2))`.
-    pub fn e_unclipped(&self) -> f64 {
-        let xi = self.xi();
-        (-PI * xi / (1.0 - xi * xi).sqrt()).exp()
-    }
-    /// Unclipped contact time `pi/(omega0 sqrt(1 - xi^2))`.
-    pub fn tc_unclipped(&self) -> f64 {
-        PI / self.omega_d()
-    }
-    /// Clipped (no-tension) contact time: the first root of `k u + c v = 0` of the analytic
-    /// solution `u = v0/w e^{-beta t} sin(w t)` (Schwager and Poeschel 2007). With
-    /// `beta = xi omega0`, `w = omega_d`: `k u + c u' = 0` gives
-    /// `tan(w t) = -2 beta w/(omega0^2 - 2 beta^2)`, so (for xi < 1/sqrt 2)
-    /// `w t* = pi - atan2(2 beta w, omega0^2 - 2 beta^2)`.
-    pub fn tc_clipped(&self) -> f64 {
-        let (w0, w) = (self.omega0(), self.omega_d());
-        let beta = self.xi() * w0;
-        (PI - (2.0 * beta * w).atan2(w0 * w0 - 2.0 * beta * beta)) / w
-    }
-    /// Clipped restitution `-u'(t*)/v0`: after t* the force stays zero and the spheres part
-    /// at that velocity.
-    pub fn e_clipped(&self) -> f64 {
-        let t = self.tc_clipped();
-        let (w0, w) = (self.omega0(), self.omega_d());
-        let beta = self.xi() * w0;
-        -((-beta * t).exp() * ((w * t).cos() - beta / w * (w * t).sin()))
-    }
-    pub fn reference(&self, clipped: bool) -> (f64, f64) {
-        if clipped {
-            (self.e_clipped(), self.tc_clipped())
-        } else {
-            (self.e_unclipped(), self.tc_unclipped())
+    /// The closed forms of the deck's collision: restitution and contact time, unclipped and
+    /// clipped.
+    pub fn collision(&self) -> KelvinVoigtCollision {
+        KelvinVoigtCollision {
+            stiffness: self.k,
+            effective_mass: self.m_eff(),
+            damping_ratio: self.gamma_n / (2.0 * (self.k / self.m_eff()).sqrt()),
+            approach_velocity: self.v0,
         }
+    }
+    /// Exact restitution and contact time of the clipped or unclipped law.
+    pub fn reference(&self, clipped: bool) -> (f64, f64) {
+        let c = self.collision();
+        (c.restitution(clipped), c.contact_time(clipped))
+    }
+    /// Unclipped contact time, s.
+    pub fn tc_unclipped(&self) -> f64 {
+        self.collision().contact_time_unclipped()
     }
 
     /// The crate's law for the deck.

@@ -2,9 +2,10 @@
 //! schemes.
 
 use super::Options;
-use super::measure::{Csv, e, fit_order, median_time};
+use super::measure::{Csv, e, median_time};
 use crate::chart::{self, COLORS, Panel, Series, Style};
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
+use sinterdem::reference::convergence_order;
 use sinterdem::{ContactModel, Kinematics, Maxwell, MaxwellScheme, MaxwellState, Step};
 
 /// A prescribed overlap history of the Maxwell element and its exact force (`k = eta = 1`,
@@ -103,7 +104,7 @@ pub fn maxwell_study(options: &Options) -> anyhow::Result<()> {
                 "| {} | {} | {:.2} | {:.3e} | {:.3e} |",
                 loading.name(),
                 scheme.name(),
-                fit_order(&fit),
+                convergence_order(&fit),
                 at(0.1),
                 at(0.01)
             );

@@ -1,4 +1,4 @@
-//! Timing, CSV and fitting helpers of the work-precision study.
+//! Timing and CSV helpers of the work-precision study.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -16,27 +16,6 @@ pub fn median_time<R>(reps: usize, mut f: impl FnMut() -> R) -> f64 {
         .collect();
     times.sort_by(f64::total_cmp);
     times[times.len() / 2]
-}
-
-/// Least-squares slope of `log|y|` against `log x`: the observed order of an error.
-pub fn fit_order(points: &[(f64, f64)]) -> f64 {
-    let pts: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|(x, y)| *x > 0.0 && y.abs() > 0.0 && y.is_finite())
-        .map(|(x, y)| (x.ln(), y.abs().ln()))
-        .collect();
-    let n = pts.len() as f64;
-    if pts.len() < 2 {
-        return f64::NAN;
-    }
-    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
-    let (mx, my) = (sx / n, sy / n);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (x, y) in &pts {
-        sxy += (x - mx) * (y - my);
-        sxx += (x - mx) * (x - mx);
-    }
-    sxy / sxx
 }
 
 /// A CSV table built in memory and written at once.
