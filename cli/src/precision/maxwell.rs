@@ -5,19 +5,22 @@ use super::Options;
 use super::measure::{Csv, e, median_time};
 use crate::chart::{self, COLORS, Panel, Series, Style};
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
-use sinterdem::reference::convergence_order;
+use sinterdem::reference::{MaxwellLoading, MaxwellSinusoid, MaxwellSolution, convergence_order};
 use sinterdem::{ContactModel, Kinematics, Maxwell, MaxwellScheme, MaxwellState, Step};
 
-/// A prescribed overlap history of the Maxwell element and its exact force (`k = eta = 1`,
-/// so `tau = 1`).
+/// A prescribed overlap history of the Maxwell element (`k = eta = 1`, so `tau = 1`), its
+/// exact force from `sinterdem::reference`.
 #[derive(Clone, Copy)]
 enum Loading {
-    /// `v = 1`, from `F_M = 0`: `F = eta v (1 - e^{-t/tau})`, run to `5 tau`.
+    /// `v = 1` from `F_M = 0`, run to `5 tau`.
     Constant,
-    /// `u = sin(w t)`, `w = 1/tau`: `F = k w tau/(1 + (w tau)^2) (cos wt + w tau sin wt - e^{-t/tau})`,
-    /// run over two periods.
+    /// `u = sin(w t)`, `w = 1/tau`, run over two periods.
     Sinusoid,
 }
+
+/// The element of the study.
+const K: f64 = 1.0;
+const ETA: f64 = 1.0;
 
 impl Loading {
     fn name(self) -> &'static str {
@@ -32,16 +35,21 @@ impl Loading {
             Self::Sinusoid => 4.0 * std::f64::consts::PI,
         }
     }
-    fn overlap(self, t: f64) -> f64 {
+    fn solution(self) -> &'static dyn MaxwellSolution {
         match self {
-            Self::Constant => t,
-            Self::Sinusoid => t.sin(),
-        }
-    }
-    fn force(self, t: f64) -> f64 {
-        match self {
-            Self::Constant => 1.0 - (-t).exp(),
-            Self::Sinusoid => 0.5 * (t.cos() + t.sin() - (-t).exp()),
+            Self::Constant => &MaxwellLoading {
+                stiffness: K,
+                viscosity: ETA,
+                velocity: 1.0,
+                initial_overlap: 0.0,
+            },
+            Self::Sinusoid => &MaxwellSinusoid {
+                stiffness: K,
+                viscosity: ETA,
+                mean_overlap: 0.0,
+                amplitude: 1.0,
+                angular_frequency: K / ETA,
+            },
         }
     }
 }
@@ -51,16 +59,17 @@ impl Loading {
 /// relative to the force scale `eta v_max = 1`.
 fn drive_maxwell(law: &Maxwell, loading: Loading, dt: f64) -> f64 {
     let n = (loading.end() / dt).round() as usize;
+    let exact = loading.solution();
     let mut state = MaxwellState::default();
     let mut worst: f64 = 0.0;
-    let mut u_prev = loading.overlap(0.0);
+    let mut u_prev = exact.overlap(0.0);
     for i in 1..=n {
         let t = i as f64 * dt;
-        let u = loading.overlap(t);
+        let u = exact.overlap(t);
         let kin = Kinematics::new(10.0 + u, (u - u_prev) / dt, 1.0, 1.0, 1.0, 1.0);
         let step = Step::new(dt, t, 293.0).expect("valid step");
         let f = law.evaluate(&kin, &mut state, &step);
-        worst = worst.max((f.viscous - loading.force(t)).abs());
+        worst = worst.max((f.viscous - exact.force(t)).abs());
         u_prev = u;
     }
     worst
@@ -82,8 +91,8 @@ pub fn maxwell_study(options: &Options) -> anyhow::Result<()> {
         let mut series = Vec::new();
         for (i, scheme) in MaxwellScheme::ALL.into_iter().enumerate() {
             let law = Maxwell::new(MaxwellParams {
-                stiffness: Stiffness::Constant(1.0),
-                viscosity: 1.0,
+                stiffness: Stiffness::Constant(K),
+                viscosity: ETA,
                 scheme,
                 elastic_damping: Damping::None,
             })?;
