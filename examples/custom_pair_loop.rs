@@ -6,7 +6,7 @@
 //! (`ContactModel::evaluate`) and the particle update (`integrate::Integrator`). The pair loop is
 //! one generic function, monomorphised for each law (static dispatch, no allocation in the loop).
 //!
-//! The scene: a row of four 10 um particles (MODEL.md §7 material) pressed together by an
+//! The scene: a row of four 10 um particles (docs/model.md §7 material) pressed together by an
 //! external force `P` on the two end particles. Run first with the compaction law alone
 //! (Kelvin-Voigt: the row settles at `u = P/k_n` per contact), then with the blend of
 //! Kelvin-Voigt into the sintering law (time-scaled so the neck grows within the few
@@ -193,7 +193,7 @@ fn main() -> Result<(), ParameterError> {
         load / k_n * 1e9
     );
 
-    // D_eff scaled by 1e8 (MODEL.md §5, time scaling) so that the necks grow visibly within the
+    // D_eff scaled by 1e8 (docs/model.md §5, time scaling) so that the necks grow visibly within the
     // 20 us simulated; a dashpot on the elastic rate damps the oscillations of the Maxwell spring.
     let sintering = Sintering::new(SinteringParams {
         stiffness: Stiffness::Constant(k_n),

@@ -6,7 +6,7 @@
 //! displacement increment is exact. The table lists the force and its parts (all in uN,
 //! compression-positive): `total = elastic + viscous + damping - driving`.
 //!
-//! Scales: two 10 um particles of MODEL.md §7 at 1673 K; `U_MAX = 100 nm` over 1 s. The sintering
+//! Scales: two 10 um particles of docs/model.md §7 at 1673 K; `U_MAX = 100 nm` over 1 s. The sintering
 //! law's `D_eff` is scaled by 100 so that its relaxation time (`tau = eta/k_n`, `eta ~ a^4`) is a
 //! fraction of a second at the largest overlap; the Maxwell element has a constant
 //! `tau = 0.3 s`, the Kelvin-Voigt dashpot a retardation time `c_n/k_n = 0.2 s`. The blend hands
@@ -119,7 +119,7 @@ fn main() -> Result<(), ParameterError> {
         "Maxwell, k_n = 1e4 N/m, tau = 0.3 s, exponential scheme",
         &maxwell,
     )?;
-    cycle("Sintering, MODEL.md §7, D_eff x 100", &sintering)?;
+    cycle("Sintering, illustrative set, D_eff x 100", &sintering)?;
     cycle("Blend, Kelvin-Voigt -> sintering over t = 1..1.5 s", &blend)?;
     Ok(())
 }
