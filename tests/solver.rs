@@ -64,6 +64,12 @@ fn sphere_mass(r: f64, rho: f64) -> f64 {
     rho * 4.0 / 3.0 * PI * r * r * r
 }
 
+/// The step in s at `omega dt = omega_dt` for a spring `k` (N/m) between two spheres of mass
+/// `m` (kg): `omega = sqrt(k/m*)`, `m* = m/2`.
+fn step_at(omega_dt: f64, k: f64, m: f64) -> f64 {
+    omega_dt / (k / (0.5 * m)).sqrt()
+}
+
 /// Spheres of radius `r` (m) and density `rho` (kg/m^3) times `scaling`, at rest at `x`.
 fn at_rest(x: Vec<DVec3>, r: f64, rho: f64, scaling: f64) -> Particles {
     let n = x.len();
@@ -81,6 +87,16 @@ fn die(side: f64, bottom: f64, top: f64, punch: WallMotion) -> (Domain, Vec<Wall
         Wall::new(DVec3::Z * top, -DVec3::Z, punch, area).expect("valid punch"),
     ];
     (domain, walls)
+}
+
+/// A face-centred die filling for spheres of radius `r` (m): `cells` cells of edge
+/// `a = 2 sqrt(2) r gap` (nearest neighbours `2 r gap` apart), the lowest layer at height `r`,
+/// sites moved by up to `jitter` (m). Returns the sites, the die's side `2 a` and the height
+/// of the top layer plus `r`, m.
+fn fcc_die(cells: [usize; 3], r: f64, gap: f64, jitter: f64) -> (Vec<DVec3>, f64, f64) {
+    let a = 2.0 * 2f64.sqrt() * r * gap;
+    let x = face_centred(cells, a, r, jitter, 3);
+    (x, 2.0 * a, (cells[2] as f64 - 0.5) * a + 2.0 * r)
 }
 
 /// The bit patterns of a slice of vectors, for bit-for-bit comparisons (`==` on floats would
@@ -274,9 +290,7 @@ struct EnergyRun {
 /// moving inwards at constant speed (0.1 r over the run) and doing work.
 fn energy_run(moving_wall: bool) -> EnergyRun {
     let (r, rho, k) = (1e-3, 2500.0, 1e4);
-    let m = sphere_mass(r, rho);
-    let omega = (k / (0.5 * m)).sqrt();
-    let dt = 5e-4 / omega;
+    let dt = step_at(5e-4, k, sphere_mass(r, rho));
     let steps = 100_000;
     let spacing = 0.99 * 2.0 * r;
     let x = simple_cubic([3, 3, 3], spacing, 0.01 * r, 7);
@@ -575,15 +589,9 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn die_compaction_pressure_rises_with_density() {
     let (r, rho, k) = (1e-3, 2500.0, 1e4);
-    let m = sphere_mass(r, rho);
-    let omega = (k / (0.5 * m)).sqrt();
-    let dt = 0.3 / omega;
+    let dt = step_at(0.3, k, sphere_mass(r, rho));
     let steps = 6000;
-    let cells = [2, 2, 5];
-    let a = 2.0 * 2f64.sqrt() * r * 1.005;
-    let x = face_centred(cells, a, r, 0.02 * r, 3);
-    let side = 2.0 * a;
-    let height = (cells[2] as f64 - 0.5) * a + 2.0 * r;
+    let (x, side, height) = fcc_die([2, 2, 5], r, 1.005, 0.02 * r);
     let speed = 0.03 * height / (steps as f64 * dt);
     let (domain, walls) = die(side, 0.0, height, WallMotion::Velocity(speed));
     let mut solver = Solver::new(
@@ -683,14 +691,10 @@ struct HotPress {
 fn hot_press(temperature: f64) -> HotPress {
     let (r, rho, scaling, k) = (10e-6, 5900.0, 1e6, 1e5);
     let m = scaling * sphere_mass(r, rho);
-    let omega = (k / (0.5 * m)).sqrt();
-    let dt = 0.2 / omega;
+    let dt = step_at(0.2, k, m);
     let steps = 6000;
     let cells = [2, 2, 4];
-    let a = 2.0 * 2f64.sqrt() * r * 1.0002;
-    let x = face_centred(cells, a, r, 0.01 * r, 3);
-    let side = 2.0 * a;
-    let height = (cells[2] as f64 - 0.5) * a + 2.0 * r;
+    let (x, side, height) = fcc_die(cells, r, 1.0002, 0.01 * r);
     let area = side * side;
     let target = 5e6;
     let xi_kv = 0.3;
@@ -834,8 +838,7 @@ fn sintering_pair_law() -> (Sintering, f64, f64) {
         ..SinteringParams::default()
     })
     .unwrap();
-    let m = sphere_mass(r, 5900.0);
-    let dt = 0.1 / (1e4 / (0.5 * m)).sqrt();
+    let dt = step_at(0.1, 1e4, sphere_mass(r, 5900.0));
     (law, r, dt)
 }
 

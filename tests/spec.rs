@@ -259,23 +259,32 @@ fn a_scene_runs_the_same_through_the_visitor_as_with_the_law_itself() {
 
 #[test]
 fn maxwell_kind_checks_its_table() {
-    let e = law_error("[law]\nkind = \"maxwell\"\n");
-    assert_eq!(
-        e,
-        "law.toml: [law.maxwell] viscosity is missing: it is required with kind = \"maxwell\""
-    );
-    let e = law_error("[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = -1.0\n");
-    assert_eq!(
-        e,
-        "law.toml: [law.maxwell] viscosity = -1 is out of range: expected a value > 0 N s/m (infinity allowed)"
-    );
-    let e = law_error(
-        "[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = 1.0\nelastic_damping_ratio = -0.5\n",
-    );
-    assert_eq!(
-        e,
-        "law.toml: [law.maxwell] elastic_damping_ratio = -0.5 is out of range: expected a finite value >= 0"
-    );
+    // A missing or bad key, a table the kind does not read, and a maxwell table with another
+    // kind.
+    for (text, expected) in [
+        (
+            "[law]\nkind = \"maxwell\"\n",
+            "law.toml: [law.maxwell] viscosity is missing: it is required with kind = \"maxwell\"",
+        ),
+        (
+            "[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = -1.0\n",
+            "law.toml: [law.maxwell] viscosity = -1 is out of range: expected a value > 0 N s/m (infinity allowed)",
+        ),
+        (
+            "[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = 1.0\nelastic_damping_ratio = -0.5\n",
+            "law.toml: [law.maxwell] elastic_damping_ratio = -0.5 is out of range: expected a finite value >= 0",
+        ),
+        (
+            "[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = 1.0\n[law.sintering]\n",
+            "law.toml: [law.sintering] is not used with kind = \"maxwell\": remove it",
+        ),
+        (
+            "[law]\nkind = \"blend\"\n[law.maxwell]\nviscosity = 1.0\n[law.blend]\nstart = 0.0\n",
+            "law.toml: [law.maxwell] is not used with kind = \"blend\": remove it",
+        ),
+    ] {
+        assert_eq!(law_error(text), expected, "{text}");
+    }
     // A spring: infinite viscosity.
     let spring =
         law_of("[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = inf\nstiffness = 7e3\n").unwrap();
@@ -284,17 +293,6 @@ fn maxwell_kind_checks_its_table() {
     };
     assert_eq!(m.params().stiffness, Stiffness::Constant(7e3));
     assert_eq!(m.params().viscosity, f64::INFINITY);
-    // A table the kind does not read, and a maxwell table with another kind.
-    let e = law_error("[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = 1.0\n[law.sintering]\n");
-    assert_eq!(
-        e,
-        "law.toml: [law.sintering] is not used with kind = \"maxwell\": remove it"
-    );
-    let e = law_error("[law]\nkind = \"blend\"\n[law.maxwell]\nviscosity = 1.0\n[law.blend]\nstart = 0.0\n");
-    assert_eq!(
-        e,
-        "law.toml: [law.maxwell] is not used with kind = \"blend\": remove it"
-    );
 }
 
 #[test]

@@ -188,39 +188,27 @@ impl Default for ContactForce {
 
 /// Bounds every per-contact state satisfies: plain data a downstream code can keep in its own
 /// arrays, copy, compare and (with the `serde` feature) checkpoint.
-#[cfg(feature = "serde")]
 pub trait ContactState:
-    Copy
-    + Default
-    + PartialEq
-    + core::fmt::Debug
-    + Send
-    + Sync
-    + serde::Serialize
-    + serde::de::DeserializeOwned
-    + 'static
+    Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + MaybeSerde + 'static
 {
 }
-#[cfg(feature = "serde")]
 impl<T> ContactState for T where
-    T: Copy
-        + Default
-        + PartialEq
-        + core::fmt::Debug
-        + Send
-        + Sync
-        + serde::Serialize
-        + serde::de::DeserializeOwned
-        + 'static
+    T: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + MaybeSerde + 'static
 {
 }
 
-/// Bounds every per-contact state satisfies: plain data a downstream code can keep in its own
-/// arrays, copy and compare.
+/// What a [`ContactState`] needs for a checkpoint: `serde::Serialize + DeserializeOwned` with
+/// the `serde` feature, nothing without it. Implemented for every type that qualifies.
+#[cfg(feature = "serde")]
+pub trait MaybeSerde: serde::Serialize + serde::de::DeserializeOwned {}
+#[cfg(feature = "serde")]
+impl<T: serde::Serialize + serde::de::DeserializeOwned> MaybeSerde for T {}
+/// What a [`ContactState`] needs for a checkpoint: `serde::Serialize + DeserializeOwned` with
+/// the `serde` feature, nothing without it. Implemented for every type.
 #[cfg(not(feature = "serde"))]
-pub trait ContactState: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static {}
+pub trait MaybeSerde {}
 #[cfg(not(feature = "serde"))]
-impl<T> ContactState for T where T: Copy + Default + PartialEq + core::fmt::Debug + Send + Sync + 'static {}
+impl<T> MaybeSerde for T {}
 
 /// A normal contact law.
 ///

@@ -1,7 +1,7 @@
 //! The `O(N^2)` search over all pairs: the oracle the fast searches are tested against.
 
 use super::domain::to_image;
-use super::{Domain, NeighbourError, NeighbourSearch, PairList, check_particles, check_skin};
+use super::{Domain, NeighbourError, NeighbourSearch, PairList, begin_search, check_skin};
 use glam::DVec3;
 
 /// Tests every pair `i < j`. Exact by construction, `O(N^2)`: the reference for tests and a
@@ -45,9 +45,7 @@ impl NeighbourSearch for BruteForce {
         radii: &[f64],
         out: &mut PairList,
     ) -> Result<(), NeighbourError> {
-        out.clear();
-        check_particles(positions, radii)?;
-        let n = positions.len();
+        let n = begin_search(out, positions, radii)?;
         out.begin(n);
         for i in 0..n {
             let (xi, ri) = (positions[i], radii[i]);

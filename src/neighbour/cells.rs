@@ -2,9 +2,7 @@
 //! against the particles of its own and the adjacent cells only.
 
 use super::domain::to_image;
-use super::{
-    Domain, Image, NeighbourError, NeighbourSearch, PairList, check_particles, check_skin, max_cutoff,
-};
+use super::{Domain, Image, NeighbourError, NeighbourSearch, PairList, begin_search, check_skin, max_cutoff};
 use glam::DVec3;
 
 /// A cell-list search, `O(N)` for a packing of bounded density.
@@ -246,9 +244,7 @@ impl NeighbourSearch for CellList {
         radii: &[f64],
         out: &mut PairList,
     ) -> Result<(), NeighbourError> {
-        out.clear();
-        check_particles(positions, radii)?;
-        let n = positions.len();
+        let n = begin_search(out, positions, radii)?;
         let skin = self.skin;
         let cutoff = max_cutoff(radii, skin);
         let maps = self.grid(domain, positions, cutoff);

@@ -207,8 +207,14 @@ pub(crate) fn check_skin(skin: f64) -> Result<f64, NeighbourError> {
     Ok(non_negative("skin", skin, "a finite value >= 0 m")?)
 }
 
-/// Checks the particle slices every search accepts.
-pub(crate) fn check_particles(positions: &[DVec3], radii: &[f64]) -> Result<(), NeighbourError> {
+/// The start of every [`NeighbourSearch::search`]: empties `out` (so that it is left empty on
+/// an error, as the trait promises), checks the particle slices and gives their length.
+pub(crate) fn begin_search(
+    out: &mut PairList,
+    positions: &[DVec3],
+    radii: &[f64],
+) -> Result<usize, NeighbourError> {
+    out.clear();
     if positions.len() != radii.len() {
         return Err(NeighbourError::LengthMismatch {
             positions: positions.len(),
@@ -233,5 +239,5 @@ pub(crate) fn check_particles(positions: &[DVec3], radii: &[f64]) -> Result<(), 
             radius: radii[index],
         });
     }
-    Ok(())
+    Ok(positions.len())
 }

@@ -98,9 +98,7 @@ pub fn dynamic<L: ContactModel>(
     end_time: f64,
     mut observe: impl FnMut(&Sample),
 ) -> Result<Summary, PairError> {
-    setup.validate()?;
-    options.validate()?;
-    positive("end_time", end_time, "a finite value > 0 s")?;
+    setup.check_run(options.validate(), end_time)?;
     // A copy the run may `prepare` each step (it caches what depends on the step only).
     let mut law = law.clone();
     let law = &mut law;
@@ -113,19 +111,14 @@ pub fn dynamic<L: ContactModel>(
     let mut v = [0.0; 2];
     let mut v_force = [0.0; 2];
 
-    let load0 = setup.external_force.value(0.0);
     // The overlap the positions hold (round-off away from `initial_overlap`), so that the
     // first force belongs to the configuration that is integrated.
     let u_start = contact_distance - (x[1] - x[0]);
     let kin = setup.kinematics(u_start, 0.0, masses);
     let probe_dt = options.time_step.unwrap_or(end_time * 1e-9);
-    let step0 = Step::new(probe_dt, 0.0, setup.temperature.value(0.0))?;
-    let (mut state, mut force) = law.activate(&kin, &step0, load0);
+    let (mut state, mut force, mut sample) = setup.start(law, &kin, probe_dt, &mut observe)?;
+    let load0 = sample.external_force;
     let mut f = [load0 - force.total, force.total - load0];
-
-    let mut sample = Sample::new(law, &kin, &state, force, &step0);
-    sample.external_force = load0;
-    observe(&sample);
 
     let mut monitor = Monitor::new(force.total.abs().max(load0).max(force.driving).max(1e-300));
     let mut critical = contact_critical_step(law, integrator, &kin, &force);
@@ -177,8 +170,7 @@ pub fn dynamic<L: ContactModel>(
         if t > 0.1 * end_time && elastic > 0.0 {
             max_kinetic_ratio = max_kinetic_ratio.max(kinetic / elastic);
         }
-        sample = Sample::new(law, &kin, &state, force, &step);
-        sample.external_force = load;
+        sample = Sample::new(law, &kin, &state, force, &step, load);
         sample.dissipated = dissipated;
         sample.kinetic_energy = kinetic;
         if steps % options.observe_every == 0 || t >= end_time {

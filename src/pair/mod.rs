@@ -72,6 +72,33 @@ impl PairSetup {
             .map(|r| mass_scaling * self.density * 4.0 / 3.0 * PI * r * r * r)
     }
 
+    /// The checks both models make before a run, in this order: the setup, the model's
+    /// `options` (the result of their own check), the end time `end_time` (s).
+    fn check_run(&self, options: Result<(), ParameterError>, end_time: f64) -> Result<(), ParameterError> {
+        self.validate()?;
+        options?;
+        positive("end_time", end_time, "a finite value > 0 s")?;
+        Ok(())
+    }
+
+    /// The start of a run at `t = 0` with kinematics `kin` and a first step `dt` (s): the
+    /// contact in the state that carries the load `P(0)` ([`ContactModel::activate`]), its
+    /// force, and the initial sample, which is observed.
+    fn start<L: ContactModel>(
+        &self,
+        law: &L,
+        kin: &Kinematics,
+        dt: f64,
+        observe: &mut impl FnMut(&Sample),
+    ) -> Result<(L::State, ContactForce, Sample), PairError> {
+        let load = self.external_force.value(0.0);
+        let step = Step::new(dt, 0.0, self.temperature.value(0.0))?;
+        let (state, force) = law.activate(kin, &step, load);
+        let sample = Sample::new(law, kin, &state, force, &step, load);
+        observe(&sample);
+        Ok((state, force, sample))
+    }
+
     /// The contact's kinematics at overlap `u` (m) and approach rate `v` (m/s) for particles of
     /// `masses` (kg).
     #[must_use]
@@ -107,12 +134,14 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// The sample of a step under the load `external_force` (N), before any energy is added.
     fn new<L: ContactModel>(
         law: &L,
         kin: &Kinematics,
         state: &L::State,
         force: ContactForce,
         step: &Step,
+        external_force: f64,
     ) -> Self {
         Self {
             time: step.time(),
@@ -122,7 +151,7 @@ impl Sample {
             force,
             viscosity: force.relaxation_time * force.stiffness,
             temperature: step.temperature(),
-            external_force: 0.0,
+            external_force,
             dissipated: 0.0,
             kinetic_energy: 0.0,
         }

@@ -154,19 +154,12 @@ pub fn quasi_static<L: ContactModel>(
     end_time: f64,
     mut observe: impl FnMut(&Sample),
 ) -> Result<Summary, PairError> {
-    setup.validate()?;
-    options.validate()?;
-    positive("end_time", end_time, "a finite value > 0 s")?;
+    setup.check_run(options.validate(), end_time)?;
     let tol = options.tolerance;
     let mut dt = options.initial_step.unwrap_or(1e-9 * end_time).min(end_time);
 
-    let load0 = setup.external_force.value(0.0);
     let kin = setup.kinematics(setup.initial_overlap, 0.0, setup.masses(1.0));
-    let step0 = Step::new(dt, 0.0, setup.temperature.value(0.0))?;
-    let (mut state, force) = law.activate(&kin, &step0, load0);
-    let mut sample = Sample::new(law, &kin, &state, force, &step0);
-    sample.external_force = load0;
-    observe(&sample);
+    let (mut state, _, mut sample) = setup.start(law, &kin, dt, &mut observe)?;
 
     let mut u = setup.initial_overlap;
     let (mut t, mut steps, mut rejected, mut dissipated) = (0.0, 0u64, 0u64, 0.0);
@@ -204,8 +197,7 @@ pub fn quasi_static<L: ContactModel>(
         steps += 1;
         dt_min = dt_min.min(dt);
         dt_max = dt_max.max(dt);
-        sample = Sample::new(law, &k_two, &state, f_two, &step);
-        sample.external_force = load;
+        sample = Sample::new(law, &k_two, &state, f_two, &step, load);
         sample.dissipated = dissipated;
         observe(&sample);
         // First-order error per step: grow as 1/sqrt(err), at most 4x.

@@ -643,30 +643,33 @@ impl<L: ContactModel> Solver<L> {
         self.strain_rate
     }
 
-    /// Volume in m^3 the particles occupy: on each axis the gap between two opposing walls
-    /// if there are such walls, else the domain's length.
+    /// Extents of the box per axis, m: the gap between two opposing axis-aligned walls if
+    /// there are such walls, else the domain's length.
+    #[must_use]
+    pub fn extents(&self) -> DVec3 {
+        let mut e = self.domain.hi() - self.domain.lo();
+        for axis in 0..3 {
+            let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
+            for w in &self.walls {
+                let c = w.normal[axis];
+                if c > 1.0 - 1e-12 {
+                    low = low.max(w.point[axis]);
+                } else if c < -1.0 + 1e-12 {
+                    high = high.min(w.point[axis]);
+                }
+            }
+            if low.is_finite() && high.is_finite() {
+                e[axis] = high - low;
+            }
+        }
+        e
+    }
+
+    /// Volume in m^3 the particles occupy: the product of the [`extents`](Self::extents).
     #[must_use]
     pub fn domain_volume(&self) -> f64 {
-        let (lo, hi) = (self.domain.lo(), self.domain.hi());
-        (0..3)
-            .map(|axis| {
-                let mut low = f64::NEG_INFINITY;
-                let mut high = f64::INFINITY;
-                for w in &self.walls {
-                    let c = w.normal[axis];
-                    if c > 1.0 - 1e-12 {
-                        low = low.max(w.point[axis]);
-                    } else if c < -1.0 + 1e-12 {
-                        high = high.min(w.point[axis]);
-                    }
-                }
-                if low.is_finite() && high.is_finite() {
-                    high - low
-                } else {
-                    hi[axis] - lo[axis]
-                }
-            })
-            .product()
+        let e = self.extents();
+        e.x * e.y * e.z
     }
 
     /// Relative density: particle volume over [`domain_volume`](Self::domain_volume)

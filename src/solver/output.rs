@@ -49,9 +49,9 @@ pub struct WallRecord {
     /// positive): `-force . normal`.
     pub force: f64,
     /// Pressure on the wall, Pa: the push over the wall's current face area. For a wall
-    /// normal to an axis that is the product of the box extents on the two other axes (the
-    /// gap between opposing walls where there are such walls, else the domain's length, as in
-    /// [`Solver::domain_volume`]), so a die wall's pressure follows the punch; for another
+    /// normal to an axis that is the product of the [`Solver::extents`] on the two other axes
+    /// (the gap between opposing walls where there are such walls, else the domain's length),
+    /// so a die wall's pressure follows the punch; for another
     /// wall it is [`Wall::pressure`](super::Wall::pressure), over the area it was built with.
     pub pressure: f64,
     /// Position of the wall along its axis, m: `point . |normal|` (the coordinate of the
@@ -100,7 +100,7 @@ impl SeriesRecord {
     #[must_use]
     pub fn of<L: ContactModel>(solver: &Solver<L>) -> Self {
         let e = solver.energy();
-        let extent = extents(solver);
+        let extent = solver.extents();
         Self {
             time: solver.time(),
             step: solver.steps(),
@@ -349,28 +349,6 @@ pub fn column_unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'stat
         Found::Series(c) => Some(c.unit),
         Found::Wall(_, c) => Some(c.unit),
     }
-}
-
-/// Extents of the box per axis, m: the gap between opposing axis-aligned walls, else the
-/// domain's length (the factors of [`Solver::domain_volume`]).
-fn extents<L: ContactModel>(solver: &Solver<L>) -> DVec3 {
-    let d = solver.domain();
-    let mut e = d.hi() - d.lo();
-    for axis in 0..3 {
-        let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
-        for w in solver.walls() {
-            let c = w.normal[axis];
-            if c > 1.0 - 1e-12 {
-                low = low.max(w.point[axis]);
-            } else if c < -1.0 + 1e-12 {
-                high = high.min(w.point[axis]);
-            }
-        }
-        if low.is_finite() && high.is_finite() {
-            e[axis] = high - low;
-        }
-    }
-    e
 }
 
 /// Mean overlap in m of the particle-particle contacts of the solver's neighbour list.

@@ -153,7 +153,7 @@ impl SizeDistribution {
                     return Err(ParameterError::new("sigma", sigma, "a value in [0, 2]"));
                 }
                 bounds(min, max)?;
-                let median = mean * (-0.5 * sigma * sigma).exp();
+                let median = log_normal_median(mean, sigma);
                 if sigma == 0.0 && !(min..=max).contains(&median) {
                     return Err(ParameterError::new(
                         "mean_radius",
@@ -177,13 +177,19 @@ impl SizeDistribution {
                 min,
                 max,
             } => {
-                let median = mean * (-0.5 * sigma * sigma).exp();
+                let median = log_normal_median(mean, sigma);
                 (0..10_000)
                     .map(|_| median * (sigma * rng.normal()).exp())
                     .find(|r| (min..=max).contains(r))
             }
         }
     }
+}
+
+/// The median `mean exp(-sigma^2/2)` (m) of the log-normal radius of arithmetic mean `mean`
+/// (m) and `ln r` deviation `sigma`.
+fn log_normal_median(mean: f64, sigma: f64) -> f64 {
+    mean * (-0.5 * sigma * sigma).exp()
 }
 
 /// What to generate: how many spheres, their sizes, the packing fraction, the box.

@@ -11,6 +11,33 @@ const PARTICLE_CHUNK: usize = 8192;
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
+/// The chunks of `s`, on rayon with the `parallel` feature (the same iterator chain then runs
+/// either way: `zip`, `enumerate` and `for_each` have the same names on both).
+#[cfg(feature = "parallel")]
+#[inline]
+fn chunks<T: Sync>(s: &[T]) -> rayon::slice::Chunks<'_, T> {
+    s.par_chunks(PARTICLE_CHUNK)
+}
+/// The chunks of `s`, on rayon with the `parallel` feature.
+#[cfg(not(feature = "parallel"))]
+#[inline]
+fn chunks<T>(s: &[T]) -> core::slice::Chunks<'_, T> {
+    s.chunks(PARTICLE_CHUNK)
+}
+
+/// The mutable chunks of `s`, on rayon with the `parallel` feature.
+#[cfg(feature = "parallel")]
+#[inline]
+fn chunks_mut<T: Send>(s: &mut [T]) -> rayon::slice::ChunksMut<'_, T> {
+    s.par_chunks_mut(PARTICLE_CHUNK)
+}
+/// The mutable chunks of `s`, on rayon with the `parallel` feature.
+#[cfg(not(feature = "parallel"))]
+#[inline]
+fn chunks_mut<T>(s: &mut [T]) -> core::slice::ChunksMut<'_, T> {
+    s.chunks_mut(PARTICLE_CHUNK)
+}
+
 /// [`Integrator::begin_step`] over the arrays, chunk by chunk.
 pub(crate) fn begin_step(
     integrator: Integrator,
@@ -21,36 +48,20 @@ pub(crate) fn begin_step(
     inv_mass: &[f64],
     v_force: &mut [DVec3],
 ) {
-    #[cfg(feature = "parallel")]
-    let chunks = x
-        .par_chunks_mut(PARTICLE_CHUNK)
-        .zip(v.par_chunks_mut(PARTICLE_CHUNK))
-        .zip(f.par_chunks(PARTICLE_CHUNK))
-        .zip(inv_mass.par_chunks(PARTICLE_CHUNK))
-        .zip(v_force.par_chunks_mut(PARTICLE_CHUNK));
-    #[cfg(not(feature = "parallel"))]
-    let chunks = x
-        .chunks_mut(PARTICLE_CHUNK)
-        .zip(v.chunks_mut(PARTICLE_CHUNK))
-        .zip(f.chunks(PARTICLE_CHUNK))
-        .zip(inv_mass.chunks(PARTICLE_CHUNK))
-        .zip(v_force.chunks_mut(PARTICLE_CHUNK));
-    chunks.for_each(|((((x, v), f), m), vf)| integrator.begin_step(dt, x, v, f, m, vf));
+    chunks_mut(x)
+        .zip(chunks_mut(v))
+        .zip(chunks(f))
+        .zip(chunks(inv_mass))
+        .zip(chunks_mut(v_force))
+        .for_each(|((((x, v), f), m), vf)| integrator.begin_step(dt, x, v, f, m, vf));
 }
 
 /// [`Integrator::end_step`] over the arrays, chunk by chunk.
 pub(crate) fn end_step(integrator: Integrator, dt: f64, v: &mut [DVec3], f: &[DVec3], inv_mass: &[f64]) {
-    #[cfg(feature = "parallel")]
-    let chunks = v
-        .par_chunks_mut(PARTICLE_CHUNK)
-        .zip(f.par_chunks(PARTICLE_CHUNK))
-        .zip(inv_mass.par_chunks(PARTICLE_CHUNK));
-    #[cfg(not(feature = "parallel"))]
-    let chunks = v
-        .chunks_mut(PARTICLE_CHUNK)
-        .zip(f.chunks(PARTICLE_CHUNK))
-        .zip(inv_mass.chunks(PARTICLE_CHUNK));
-    chunks.for_each(|((v, f), m)| integrator.end_step(dt, v, f, m));
+    chunks_mut(v)
+        .zip(chunks(f))
+        .zip(chunks(inv_mass))
+        .for_each(|((v, f), m)| integrator.end_step(dt, v, f, m));
 }
 
 /// The pair forces gathered per particle: `force[p] = g m_p + sum (force on p as j) - sum
@@ -83,18 +94,7 @@ pub(crate) fn gather(
             *f = sum;
         }
     };
-    #[cfg(feature = "parallel")]
-    force
-        .par_chunks_mut(PARTICLE_CHUNK)
-        .zip(mass.par_chunks(PARTICLE_CHUNK))
-        .enumerate()
-        .for_each(one);
-    #[cfg(not(feature = "parallel"))]
-    force
-        .chunks_mut(PARTICLE_CHUNK)
-        .zip(mass.chunks(PARTICLE_CHUNK))
-        .enumerate()
-        .for_each(one);
+    chunks_mut(force).zip(chunks(mass)).enumerate().for_each(one);
 }
 
 /// The transpose of a pair list: for each particle, the indices of the pairs in which it is

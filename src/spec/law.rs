@@ -219,6 +219,28 @@ impl MaxwellTable {
     }
 }
 
+/// `$target { $field: $value, .. }` (or `$field` alone) with the material constants of a
+/// sintering law, named as in [`SinteringParams`], copied from `$source`: the one list of them
+/// for `[law.sintering]`, a pair study's `[contact]` and [`SinteringParams`], which cannot
+/// share a flattened struct (serde's `flatten` does not work with `deny_unknown_fields`).
+macro_rules! with_material {
+    ($source:expr => $target:ident { $($field:ident $(: $value:expr)?),* $(,)? }) => {{
+        let source = $source;
+        $target {
+            $($field $(: $value)?,)*
+            surface_energy: source.surface_energy,
+            dihedral_angle: source.dihedral_angle,
+            atomic_volume: source.atomic_volume,
+            boundary_diffusion: source.boundary_diffusion,
+            activation_energy: source.activation_energy,
+            time_scale: source.time_scale,
+            neck_law: source.neck_law,
+            sintering_radius: source.sintering_radius,
+        }
+    }};
+}
+pub(super) use with_material;
+
 /// `[law.sintering]`: the sintering law.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -251,19 +273,11 @@ impl Default for SinteringTable {
     /// [`SinteringParams::default`]'s values, the elastic dashpot off.
     fn default() -> Self {
         let p = SinteringParams::default();
-        Self {
+        with_material!(p => Self {
             stiffness: DEFAULT_STIFFNESS,
             elastic_damping_ratio: 0.0,
             scheme: p.scheme,
-            surface_energy: p.surface_energy,
-            dihedral_angle: p.dihedral_angle,
-            atomic_volume: p.atomic_volume,
-            boundary_diffusion: p.boundary_diffusion,
-            activation_energy: p.activation_energy,
-            time_scale: p.time_scale,
-            neck_law: p.neck_law,
-            sintering_radius: p.sintering_radius,
-        }
+        })
     }
 }
 
@@ -274,19 +288,11 @@ impl SinteringTable {
     /// The library parameters these keys set.
     #[must_use]
     pub fn params(&self) -> SinteringParams {
-        SinteringParams {
+        with_material!(self => SinteringParams {
             stiffness: Stiffness::Constant(self.stiffness),
             scheme: self.scheme,
             elastic_damping: Damping::Ratio(self.elastic_damping_ratio),
-            surface_energy: self.surface_energy,
-            dihedral_angle: self.dihedral_angle,
-            sintering_radius: self.sintering_radius,
-            neck_law: self.neck_law,
-            atomic_volume: self.atomic_volume,
-            boundary_diffusion: self.boundary_diffusion,
-            activation_energy: self.activation_energy,
-            time_scale: self.time_scale,
-        }
+        })
     }
 
     /// Checks the keys and builds the law.

@@ -2,6 +2,7 @@
 
 use super::ILLUSTRATIVE_DENSITY;
 use super::error::{SpecError, check, check_numerics};
+use super::law::with_material;
 use crate::integrate::Integrator;
 use crate::law::{Blend, KelvinVoigt, Law, MaxwellScheme, Ramp, Sintering};
 use crate::material::{
@@ -85,19 +86,10 @@ impl Default for PairContact {
     /// [`SinteringParams::default`]'s material, the spring [`PAIR_STIFFNESS`] and the
     /// Kelvin-Voigt default damping ratio.
     fn default() -> Self {
-        let s = SinteringParams::default();
-        Self {
+        with_material!(SinteringParams::default() => Self {
             stiffness: PAIR_STIFFNESS,
             damping_ratio: DEFAULT_DAMPING_RATIO,
-            surface_energy: s.surface_energy,
-            dihedral_angle: s.dihedral_angle,
-            atomic_volume: s.atomic_volume,
-            boundary_diffusion: s.boundary_diffusion,
-            activation_energy: s.activation_energy,
-            neck_law: s.neck_law,
-            sintering_radius: s.sintering_radius,
-            time_scale: s.time_scale,
-        }
+        })
     }
 }
 
@@ -265,19 +257,11 @@ impl PairContact {
             no_tension: true,
         })
         .map_err(err)?;
-        let sintering = Sintering::new(SinteringParams {
+        let sintering = Sintering::new(with_material!(self => SinteringParams {
             stiffness,
             scheme,
             elastic_damping: damping,
-            surface_energy: self.surface_energy,
-            dihedral_angle: self.dihedral_angle,
-            sintering_radius: self.sintering_radius,
-            neck_law: self.neck_law,
-            atomic_volume: self.atomic_volume,
-            boundary_diffusion: self.boundary_diffusion,
-            activation_energy: self.activation_energy,
-            time_scale: self.time_scale,
-        })
+        }))
         .map_err(err)?;
         Ok((kv, sintering))
     }
