@@ -126,13 +126,20 @@ impl LawSpec {
 }
 
 /// `[law.kelvin_voigt]`: the compaction law, without tension.
+///
+/// The dashpot is given by `damping_ratio` or by `damping_rate`, not both; neither is the
+/// default ratio.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct KelvinVoigtTable {
     /// `stiffness`: `k_n`, N/m.
     pub stiffness: f64,
-    /// `damping_ratio`: `xi`, so that `c_n = 2 xi sqrt(m* k_n)`.
-    pub damping_ratio: f64,
+    /// `damping_ratio`: `xi`, so that `c_n = 2 xi sqrt(m* k_n)`; [`DEFAULT_DAMPING_RATIO`]
+    /// when neither it nor `damping_rate` is given.
+    pub damping_ratio: Option<f64>,
+    /// `damping_rate`: the dashpot per unit effective mass `gamma_n`, 1/s, so that
+    /// `c_n = m* gamma_n` (LAMMPS `gran/hooke`'s `gamma_n`).
+    pub damping_rate: Option<f64>,
 }
 
 impl Default for KelvinVoigtTable {
@@ -140,7 +147,8 @@ impl Default for KelvinVoigtTable {
     fn default() -> Self {
         Self {
             stiffness: DEFAULT_STIFFNESS,
-            damping_ratio: DEFAULT_DAMPING_RATIO,
+            damping_ratio: None,
+            damping_rate: None,
         }
     }
 }
@@ -150,13 +158,20 @@ impl KelvinVoigtTable {
     pub const PATH: &'static str = "law.kelvin_voigt";
 
     /// The library parameters these keys set.
-    #[must_use]
-    pub fn params(&self) -> KelvinVoigtParams {
-        KelvinVoigtParams {
+    ///
+    /// # Errors
+    /// A [`SpecError`] when both `damping_ratio` and `damping_rate` are given.
+    pub fn params(&self) -> Result<KelvinVoigtParams, SpecError> {
+        Ok(KelvinVoigtParams {
             stiffness: Stiffness::Constant(self.stiffness),
-            damping: Damping::Ratio(self.damping_ratio),
+            damping: dashpot(
+                Self::PATH,
+                "",
+                (self.damping_ratio, self.damping_rate),
+                DEFAULT_DAMPING_RATIO,
+            )?,
             no_tension: true,
-        }
+        })
     }
 
     /// Checks the keys and builds the law.
@@ -164,7 +179,13 @@ impl KelvinVoigtTable {
     /// # Errors
     /// A [`SpecError`] naming `[law.kelvin_voigt]` and the key.
     pub fn build(&self) -> Result<KelvinVoigt, SpecError> {
-        KelvinVoigt::new(self.params()).map_err(|e| SpecError::parameter(Self::PATH, e))
+        let params = self.params()?;
+        params
+            .stiffness
+            .validate()
+            .map_err(|e| SpecError::parameter(Self::PATH, e))?;
+        check_dashpot(Self::PATH, "", params.damping)?;
+        KelvinVoigt::new(params).map_err(|e| SpecError::parameter(Self::PATH, e))
     }
 }
 
@@ -178,8 +199,11 @@ pub struct MaxwellTable {
     pub viscosity: Option<f64>,
     /// `scheme`: the update of the Maxwell state.
     pub scheme: MaxwellScheme,
-    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate.
-    pub elastic_damping_ratio: f64,
+    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate; 0 (no
+    /// dashpot) when neither it nor `elastic_damping_rate` is given.
+    pub elastic_damping_ratio: Option<f64>,
+    /// `elastic_damping_rate`: that dashpot per unit effective mass, 1/s (`c_e = m* rate`).
+    pub elastic_damping_rate: Option<f64>,
 }
 
 impl Default for MaxwellTable {
@@ -191,6 +215,7 @@ impl Default for MaxwellTable {
             viscosity: None,
             scheme: s.scheme,
             elastic_damping_ratio: s.elastic_damping_ratio,
+            elastic_damping_rate: s.elastic_damping_rate,
         }
     }
 }
@@ -208,7 +233,8 @@ impl MaxwellTable {
         let viscosity = self
             .viscosity
             .ok_or_else(|| SpecError::missing(Self::PATH, Some("viscosity"), why))?;
-        let elastic_damping = elastic_damping(Self::PATH, self.elastic_damping_ratio)?;
+        let elastic_damping =
+            elastic_damping(Self::PATH, self.elastic_damping_ratio, self.elastic_damping_rate)?;
         Maxwell::new(MaxwellParams {
             stiffness: Stiffness::Constant(self.stiffness),
             viscosity,
@@ -225,8 +251,11 @@ impl MaxwellTable {
 pub struct SinteringTable {
     /// `stiffness`: `k_n` of the Maxwell spring, N/m.
     pub stiffness: f64,
-    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate.
-    pub elastic_damping_ratio: f64,
+    /// `elastic_damping_ratio`: damping ratio of the dashpot on the elastic rate; 0 (no
+    /// dashpot) when neither it nor `elastic_damping_rate` is given.
+    pub elastic_damping_ratio: Option<f64>,
+    /// `elastic_damping_rate`: that dashpot per unit effective mass, 1/s (`c_e = m* rate`).
+    pub elastic_damping_rate: Option<f64>,
     /// `scheme`: the update of the Maxwell state.
     pub scheme: MaxwellScheme,
     /// `surface_energy`: `gamma_s`, J/m^2.
@@ -253,7 +282,8 @@ impl Default for SinteringTable {
         let p = SinteringParams::default();
         Self {
             stiffness: DEFAULT_STIFFNESS,
-            elastic_damping_ratio: 0.0,
+            elastic_damping_ratio: None,
+            elastic_damping_rate: None,
             scheme: p.scheme,
             surface_energy: p.surface_energy,
             dihedral_angle: p.dihedral_angle,
@@ -272,12 +302,19 @@ impl SinteringTable {
     pub const PATH: &'static str = "law.sintering";
 
     /// The library parameters these keys set.
-    #[must_use]
-    pub fn params(&self) -> SinteringParams {
-        SinteringParams {
+    ///
+    /// # Errors
+    /// A [`SpecError`] when both `elastic_damping_ratio` and `elastic_damping_rate` are given.
+    pub fn params(&self) -> Result<SinteringParams, SpecError> {
+        Ok(SinteringParams {
             stiffness: Stiffness::Constant(self.stiffness),
             scheme: self.scheme,
-            elastic_damping: Damping::Ratio(self.elastic_damping_ratio),
+            elastic_damping: dashpot(
+                Self::PATH,
+                "elastic_",
+                (self.elastic_damping_ratio, self.elastic_damping_rate),
+                0.0,
+            )?,
             surface_energy: self.surface_energy,
             dihedral_angle: self.dihedral_angle,
             sintering_radius: self.sintering_radius,
@@ -286,7 +323,7 @@ impl SinteringTable {
             boundary_diffusion: self.boundary_diffusion,
             activation_energy: self.activation_energy,
             time_scale: self.time_scale,
-        }
+        })
     }
 
     /// Checks the keys and builds the law.
@@ -294,25 +331,57 @@ impl SinteringTable {
     /// # Errors
     /// A [`SpecError`] naming `[law.sintering]` and the key.
     pub fn build(&self) -> Result<Sintering, SpecError> {
-        let params = self.params();
+        let params = self.params()?;
         // The spring first, as the library checks it, then the dashpot under its own key.
         params
             .stiffness
             .validate()
             .map_err(|e| SpecError::parameter(Self::PATH, e))?;
-        elastic_damping(Self::PATH, self.elastic_damping_ratio)?;
+        check_dashpot(Self::PATH, "elastic_", params.elastic_damping)?;
         Sintering::new(params).map_err(|e| SpecError::parameter(Self::PATH, e))
     }
 }
 
-/// The elastic-rate dashpot of a Maxwell branch, checked under its key
-/// `elastic_damping_ratio` (the library checks it as a `damping_ratio`).
-fn elastic_damping(table: &str, ratio: f64) -> Result<Damping, SpecError> {
-    let damping = Damping::Ratio(ratio);
+/// The elastic-rate dashpot of a Maxwell branch from its keys `elastic_damping_ratio` and
+/// `elastic_damping_rate`, checked under them.
+fn elastic_damping(table: &str, ratio: Option<f64>, rate: Option<f64>) -> Result<Damping, SpecError> {
+    let damping = dashpot(table, "elastic_", (ratio, rate), 0.0)?;
+    check_dashpot(table, "elastic_", damping)?;
+    Ok(damping)
+}
+
+/// The dashpot of the keys `{prefix}damping_ratio` and `{prefix}damping_rate` (`ratio`,
+/// `rate`): at most one of them may be given; neither is the ratio `default_ratio`.
+fn dashpot(
+    table: &str,
+    prefix: &str,
+    (ratio, rate): (Option<f64>, Option<f64>),
+    default_ratio: f64,
+) -> Result<Damping, SpecError> {
+    match (ratio, rate) {
+        (Some(ratio), Some(rate)) => Err(SpecError::inconsistent(
+            table,
+            format!(
+                "{prefix}damping_ratio = {ratio} and {prefix}damping_rate = {rate} are both \
+                 given: give one of them"
+            ),
+        )),
+        (_, Some(rate)) => Ok(Damping::PerUnitMass(rate)),
+        (ratio, None) => Ok(Damping::Ratio(ratio.unwrap_or(default_ratio))),
+    }
+}
+
+/// Checks `damping` under the key it came from, `{prefix}damping_ratio` or
+/// `{prefix}damping_rate` (the library calls them `damping_ratio` and
+/// `damping_per_unit_mass`).
+fn check_dashpot(table: &str, prefix: &str, damping: Damping) -> Result<(), SpecError> {
+    let key = match damping {
+        Damping::PerUnitMass(_) => "damping_rate",
+        _ => "damping_ratio",
+    };
     damping
         .validate()
-        .map_err(|e| SpecError::parameter_as(table, "elastic_damping_ratio", e))?;
-    Ok(damping)
+        .map_err(|e| SpecError::parameter_as(table, &format!("{prefix}{key}"), e))
 }
 
 /// What the blend's ramp runs in.
