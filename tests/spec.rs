@@ -298,6 +298,85 @@ fn maxwell_kind_checks_its_table() {
 }
 
 #[test]
+fn a_damping_rate_is_the_dashpot_per_unit_mass() {
+    let params = |text: &str| match law_of(text).unwrap() {
+        Law::KelvinVoigt(law) => law.params().damping,
+        Law::Maxwell(law) => law.params().elastic_damping,
+        Law::Sintering(law) => law.params().elastic_damping,
+        Law::Blend(law) => law.second().params().elastic_damping,
+    };
+    let kv = "[law]\nkind = \"kelvin-voigt\"\n[law.kelvin_voigt]\n";
+    assert_eq!(
+        params(&format!("{kv}damping_rate = 2e4\n")),
+        Damping::PerUnitMass(2e4)
+    );
+    assert_eq!(params(&format!("{kv}damping_ratio = 0.3\n")), Damping::Ratio(0.3));
+    assert_eq!(
+        params(kv),
+        Damping::Ratio(sinterdem::material::DEFAULT_DAMPING_RATIO)
+    );
+    let maxwell = "[law]\nkind = \"maxwell\"\n[law.maxwell]\nviscosity = 1.0\n";
+    assert_eq!(
+        params(&format!("{maxwell}elastic_damping_rate = 50.0\n")),
+        Damping::PerUnitMass(50.0)
+    );
+    assert_eq!(params(maxwell), Damping::Ratio(0.0));
+    let sintering = "[law]\nkind = \"sintering\"\n[law.sintering]\n";
+    assert_eq!(
+        params(&format!("{sintering}elastic_damping_rate = 0.0\n")),
+        Damping::PerUnitMass(0.0)
+    );
+    let blend = "[law]\nkind = \"blend\"\n[law.blend]\nstart = 0.0\n[law.sintering]\n";
+    assert_eq!(
+        params(&format!("{blend}elastic_damping_rate = 7.0\n")),
+        Damping::PerUnitMass(7.0)
+    );
+
+    // c_n = m* gamma_n: the force of a contact at rest is k u, approaching adds m* gamma_n v.
+    let Law::KelvinVoigt(law) = law_of(&format!("{kv}damping_rate = 2e4\n")).unwrap() else {
+        unreachable!()
+    };
+    let kin = Kinematics::new(1e-6, 0.01, 1e-3, 1e-3, 2e-5, 2e-5);
+    let step = Step::new(1e-6, 0.0, 293.0).unwrap();
+    let f = law.evaluate(&kin, &mut (), &step);
+    assert_eq!(f.damping_coefficient, 1e-5 * 2e4);
+    assert!(
+        (f.total - (1e4 * 1e-6 + 1e-5 * 2e4 * 0.01)).abs() < 1e-18,
+        "{f:?}"
+    );
+
+    // Both keys, or a negative rate: named.
+    for (text, message) in [
+        (
+            format!("{kv}damping_ratio = 0.3\ndamping_rate = 2e4\n"),
+            "[law.kelvin_voigt] damping_ratio = 0.3 and damping_rate = 20000 are both given: give \
+             one of them",
+        ),
+        (
+            format!("{kv}damping_rate = -1.0\n"),
+            "[law.kelvin_voigt] damping_rate = -1 is out of range: expected a finite value >= 0 1/s",
+        ),
+        (
+            format!("{maxwell}elastic_damping_ratio = 0.1\nelastic_damping_rate = 5.0\n"),
+            "[law.maxwell] elastic_damping_ratio = 0.1 and elastic_damping_rate = 5 are both \
+             given: give one of them",
+        ),
+        (
+            format!("{sintering}elastic_damping_rate = inf\n"),
+            "[law.sintering] elastic_damping_rate = inf is out of range: expected a finite value \
+             >= 0 1/s",
+        ),
+        (
+            format!("{sintering}elastic_damping_ratio = 0.1\nelastic_damping_rate = 5.0\n"),
+            "[law.sintering] elastic_damping_ratio = 0.1 and elastic_damping_rate = 5 are both \
+             given: give one of them",
+        ),
+    ] {
+        assert_eq!(law_error(&text), format!("law.toml: {message}"));
+    }
+}
+
+#[test]
 fn an_unknown_key_is_named_by_serde() {
     for (text, key) in [
         (

@@ -182,6 +182,13 @@ sinterdem_status sinterdem_law_evaluate(const sinterdem_law *law, double overlap
                                         double radius_j, double mass_i, double mass_j,
                                         double *state, size_t state_len, sinterdem_force *out);
 
+/* sinterdem_law_evaluate writing only the total force (N) to *force: the cheapest call for a
+ * host's pair loop (no critical step, neck or energy computed). */
+sinterdem_status sinterdem_law_evaluate_force(const sinterdem_law *law, double overlap,
+                                              double normal_velocity, double radius_i,
+                                              double radius_j, double mass_i, double mass_j,
+                                              double *state, size_t state_len, double *force);
+
 /* sinterdem_law_evaluate over count contacts given as arrays (structure of arrays), contact c
  * reading overlap[c], normal_velocity[c], radius_i[c], radius_j[c], mass_i[c], mass_j[c] and
  * its state at state + c * state_stride (state_stride >= sinterdem_law_state_size(); state may

@@ -93,28 +93,17 @@ impl Contact {
     /// A [`Status::Argument`] failure naming the input, its value and its range.
     #[inline]
     pub fn kinematics(&self) -> Result<Kinematics, Failure> {
-        let bad = |name: &str, value: f64, range: &str| {
-            Err(Failure::new(
-                Status::Argument,
-                format!("{name} = {value:e} is out of range: expected {range}"),
-            ))
-        };
         let c = self;
-        if !c.overlap.is_finite() {
-            return bad("overlap", c.overlap, "a finite value in m");
-        }
-        if !c.normal_velocity.is_finite() {
-            return bad("normal_velocity", c.normal_velocity, "a finite value in m/s");
-        }
-        for (name, value, unit) in [("radius_i", c.radius_i, "m"), ("mass_i", c.mass_i, "kg")] {
-            if !(value.is_finite() && value > 0.0) {
-                return bad(name, value, &format!("a finite value > 0 {unit}"));
-            }
-        }
-        for (name, value, unit) in [("radius_j", c.radius_j, "m"), ("mass_j", c.mass_j, "kg")] {
-            if value.is_nan() || value <= 0.0 {
-                return bad(name, value, &format!("a value > 0 {unit} (INFINITY for a wall)"));
-            }
+        let finite_positive = |x: f64| x > 0.0 && x < f64::INFINITY;
+        // One branch on the hot path: `&` does not short-circuit.
+        let valid = c.overlap.is_finite()
+            & c.normal_velocity.is_finite()
+            & finite_positive(c.radius_i)
+            & finite_positive(c.mass_i)
+            & (c.radius_j > 0.0)
+            & (c.mass_j > 0.0);
+        if !valid {
+            return Err(self.refusal());
         }
         Ok(Kinematics::new(
             c.overlap,
@@ -124,6 +113,61 @@ impl Contact {
             c.mass_i,
             c.mass_j,
         ))
+    }
+
+    /// The failure naming the first bad input of a contact that [`kinematics`](Self::kinematics)
+    /// refused.
+    #[cold]
+    #[inline(never)]
+    fn refusal(&self) -> Failure {
+        let c = self;
+        let finite = "a finite value";
+        let checks = [
+            (
+                "overlap",
+                c.overlap,
+                c.overlap.is_finite(),
+                format!("{finite} in m"),
+            ),
+            (
+                "normal_velocity",
+                c.normal_velocity,
+                c.normal_velocity.is_finite(),
+                format!("{finite} in m/s"),
+            ),
+            (
+                "radius_i",
+                c.radius_i,
+                c.radius_i.is_finite() && c.radius_i > 0.0,
+                format!("{finite} > 0 m"),
+            ),
+            (
+                "mass_i",
+                c.mass_i,
+                c.mass_i.is_finite() && c.mass_i > 0.0,
+                format!("{finite} > 0 kg"),
+            ),
+            (
+                "radius_j",
+                c.radius_j,
+                c.radius_j > 0.0,
+                "a value > 0 m (INFINITY for a wall)".to_owned(),
+            ),
+            (
+                "mass_j",
+                c.mass_j,
+                c.mass_j > 0.0,
+                "a value > 0 kg (INFINITY for a wall)".to_owned(),
+            ),
+        ];
+        let (name, value, _, range) = checks
+            .into_iter()
+            .find(|check| !check.2)
+            .expect("a refused contact has a bad input");
+        Failure::new(
+            Status::Argument,
+            format!("{name} = {value:e} is out of range: expected {range}"),
+        )
     }
 }
 
@@ -137,6 +181,33 @@ where
     let force = law.evaluate(kin, &mut state, step);
     state.write(s);
     (force, state)
+}
+
+/// Writes `state` into the host's doubles `s` (a separate function so that the macro arms name
+/// the state's type through inference).
+#[inline]
+fn write_state<S: StateDoubles>(state: &S, s: &mut [f64]) {
+    state.write(s);
+}
+
+/// Where a single-contact call puts the force: all of it ([`Force`]) or the total (`f64`).
+pub trait Sink {
+    /// Puts the force `f` of the contact `kin` with (new) state `state` under `law`.
+    fn put<L: ContactModel>(self, law: &L, kin: &Kinematics, state: &L::State, f: &ContactForce);
+}
+
+impl Sink for &mut Force {
+    #[inline]
+    fn put<L: ContactModel>(self, law: &L, kin: &Kinematics, state: &L::State, f: &ContactForce) {
+        *self = detail(law, kin, state, f);
+    }
+}
+
+impl Sink for &mut f64 {
+    #[inline]
+    fn put<L: ContactModel>(self, _: &L, _: &Kinematics, _: &L::State, f: &ContactForce) {
+        *self = f.total;
+    }
 }
 
 /// The force with every diagnostic of the contact.
@@ -186,39 +257,44 @@ pub struct Batch<'a> {
     pub detail: Option<&'a mut [Force]>,
 }
 
-impl Batch<'_> {
-    /// The inputs of contact `c`.
-    #[inline]
-    fn contact(&self, c: usize) -> Contact {
-        Contact {
-            overlap: self.overlap[c],
-            normal_velocity: self.normal_velocity[c],
-            radius_i: self.radius_i[c],
-            radius_j: self.radius_j[c],
-            mass_i: self.mass_i[c],
-            mass_j: self.mass_j[c],
-        }
-    }
-}
-
 /// Evaluates every contact of `b` with `law`, stopping at the first bad one.
 fn run_batch<L: ContactModel>(law: &L, step: &Step, b: &mut Batch<'_>) -> Result<(), Failure>
 where
     L::State: StateDoubles,
 {
     let n = L::State::LEN;
-    // A stateless law reads no doubles, whatever the stride.
-    let stride = if n == 0 { 0 } else { b.stride };
-    for c in 0..b.overlap.len() {
-        let kin = b
-            .contact(c)
+    let count = b.overlap.len();
+    // Slices of exactly `count`, so that the indexing below needs no bounds checks.
+    let (u, v) = (&b.overlap[..count], &b.normal_velocity[..count]);
+    let (ri, rj, mi, mj) = (
+        &b.radius_i[..count],
+        &b.radius_j[..count],
+        &b.mass_i[..count],
+        &b.mass_j[..count],
+    );
+    let force = &mut b.force[..count];
+    for c in 0..count {
+        let contact = Contact {
+            overlap: u[c],
+            normal_velocity: v[c],
+            radius_i: ri[c],
+            radius_j: rj[c],
+            mass_i: mi[c],
+            mass_j: mj[c],
+        };
+        let kin = contact
             .kinematics()
             .map_err(|f| Failure::new(f.status, format!("contact {c}: {}", f.message)))?;
-        let s = &mut b.state[c * stride..c * stride + n];
-        let (force, state) = advance(law, step, &kin, s);
-        b.force[c] = force.total;
+        // A stateless law reads no doubles, whatever the stride.
+        let s = if n == 0 {
+            &mut [][..]
+        } else {
+            &mut b.state[c * b.stride..c * b.stride + n]
+        };
+        let (f, state) = advance(law, step, &kin, s);
+        force[c] = f.total;
         if let Some(detail) = b.detail.as_deref_mut() {
-            detail[c] = self::detail(law, &kin, &state, &force);
+            detail[c] = self::detail(law, &kin, &state, &f);
         }
     }
     Ok(())
@@ -324,25 +400,36 @@ impl Handle {
         Ok(())
     }
 
-    /// Advances one contact with state `s` (at least [`state_size`](Self::state_size) long).
+    /// Advances one contact with state `s` (at least [`state_size`](Self::state_size) long)
+    /// and puts its force into `out`.
     ///
     /// # Errors
-    /// An unprepared law, a bad input or a short state; the state is then unchanged.
-    pub fn evaluate(&self, contact: &Contact, s: &mut [f64]) -> Result<Force, Failure> {
+    /// An unprepared law, a bad input or a short state; the state and `out` are then
+    /// unchanged.
+    #[inline]
+    pub fn evaluate(&self, contact: &Contact, s: &mut [f64], out: impl Sink) -> Result<(), Failure> {
         let step = self.step()?;
         self.check_state(s.len(), "state_len")?;
         let kin = contact.kinematics()?;
-        Ok(with_law!(&self.text.law, l => {
+        with_law!(&self.text.law, l => {
             let (force, state) = advance(l, &step, &kin, s);
-            detail(l, &kin, &state, &force)
-        }))
+            out.put(l, &kin, &state, &force);
+        });
+        Ok(())
     }
 
-    /// Starts the law on a contact carrying `force` (N): the state into `s`, the force now.
+    /// Starts the law on a contact carrying `force` (N): the state into `s`, the force now
+    /// into `out`.
     ///
     /// # Errors
     /// As [`evaluate`](Self::evaluate), and a force that is not finite.
-    pub fn activate(&self, contact: &Contact, force: f64, s: &mut [f64]) -> Result<Force, Failure> {
+    pub fn activate(
+        &self,
+        contact: &Contact,
+        force: f64,
+        s: &mut [f64],
+        out: impl Sink,
+    ) -> Result<(), Failure> {
         let step = self.step()?;
         self.check_state(s.len(), "state_len")?;
         let kin = contact.kinematics()?;
@@ -352,15 +439,12 @@ impl Handle {
                 format!("force = {force} is out of range: expected a finite value in N"),
             ));
         }
-        fn start<L: ContactModel>(law: &L, step: &Step, kin: &Kinematics, force: f64, s: &mut [f64]) -> Force
-        where
-            L::State: StateDoubles,
-        {
-            let (state, f) = law.activate(kin, step, force);
-            state.write(s);
-            detail(law, kin, &state, &f)
-        }
-        Ok(with_law!(&self.text.law, l => start(l, &step, &kin, force, s)))
+        with_law!(&self.text.law, l => {
+            let (state, f) = l.activate(&kin, &step, force);
+            write_state(&state, s);
+            out.put(l, &kin, &state, &f);
+        });
+        Ok(())
     }
 
     /// Evaluates a batch: contact `c` of `count = batch.overlap.len()` has its state at

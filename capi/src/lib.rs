@@ -17,7 +17,7 @@ mod law_file;
 mod state;
 mod status;
 
-pub use handle::{Batch, Contact, DEFAULT_TEMPERATURE, Force, Handle};
+pub use handle::{Batch, Contact, DEFAULT_TEMPERATURE, Force, Handle, Sink};
 pub use law_file::LawText;
 pub use state::StateDoubles;
 pub use status::{Failure, Status};
@@ -359,32 +359,71 @@ pub unsafe extern "C" fn sinterdem_law_evaluate(
             law,
             state,
             state_len,
-            out,
-            |law, state| law.evaluate(&contact, state),
+            (out, "out"),
+            |law, state, out| law.evaluate(&contact, state, out),
         )
     }
 }
 
-/// The part the single-contact calls share: checks `law`, `out` and the state pointer, then
-/// `*out = op(law, state)`.
+/// [`sinterdem_law_evaluate`] writing the total force only (N) into `*force`: the cheapest
+/// call for a host's pair loop.
+///
+/// # Safety
+/// As [`sinterdem_law_evaluate`], `force` for `out`.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments, reason = "the C signature")]
+pub unsafe extern "C" fn sinterdem_law_evaluate_force(
+    law: *const Handle,
+    overlap: f64,
+    normal_velocity: f64,
+    radius_i: f64,
+    radius_j: f64,
+    mass_i: f64,
+    mass_j: f64,
+    state: *mut f64,
+    state_len: usize,
+    force: *mut f64,
+) -> Status {
+    let contact = Contact {
+        overlap,
+        normal_velocity,
+        radius_i,
+        radius_j,
+        mass_i,
+        mass_j,
+    };
+    // SAFETY: the caller's contract.
+    unsafe {
+        one_contact(
+            "sinterdem_law_evaluate_force",
+            law,
+            state,
+            state_len,
+            (force, "force"),
+            |law, state, out| law.evaluate(&contact, state, out),
+        )
+    }
+}
+
+/// The part the single-contact calls share: checks `law`, the output pointer `out` (called
+/// `name` in the header) and the state pointer, then runs `op(law, state, out)`.
 ///
 /// # Safety
 /// As [`sinterdem_law_evaluate`].
-unsafe fn one_contact(
+unsafe fn one_contact<T>(
     function: &str,
     law: *const Handle,
     state: *mut f64,
     state_len: usize,
-    out: *mut Force,
-    op: impl FnOnce(&Handle, &mut [f64]) -> Result<Force, Failure>,
+    (out, name): (*mut T, &str),
+    op: impl FnOnce(&Handle, &mut [f64], &mut T) -> Result<(), Failure>,
 ) -> Status {
     guard(function, || {
         // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, "out")?) };
+        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, name)?) };
         // SAFETY: the caller's contract.
         let state = unsafe { state_of(law, state, state_len, function) }?;
-        *out = op(law, state)?;
-        Ok(())
+        op(law, state, out)
     })
 }
 
@@ -491,8 +530,8 @@ pub unsafe extern "C" fn sinterdem_law_activate(
             law,
             state,
             state_len,
-            out,
-            |law, state| law.activate(&contact, force, state),
+            (out, "out"),
+            |law, state, out| law.activate(&contact, force, state, out),
         )
     }
 }

@@ -25,7 +25,7 @@ const KINDS: [&str; 4] = [
     "[law]\nkind = \"sintering\"\n[law.sintering]\nstiffness = 3e4\nelastic_damping_ratio = 0.2\n\
      time_scale = 1e10\n[process]\ntemperature = [[0.0, 1273.0], [0.4, 1673.0]]\n",
     "[law]\nkind = \"blend\"\n[law.kelvin_voigt]\ndamping_ratio = 0.3\n\
-     [law.sintering]\ntime_scale = 1e10\nscheme = \"forward-euler\"\n\
+     [law.sintering]\ntime_scale = 1e10\nscheme = \"trapezoidal\"\n\
      [law.blend]\nstart = 0.2\nwidth = 0.1\n[process]\ntemperature = 1673.0\n",
 ];
 
@@ -171,13 +171,19 @@ fn every_kind_gives_the_library_forces_bit_for_bit() {
         let n = state_size(law);
         let direct: Vec<Force> = spec_law(text).unwrap().visit(Direct { text, contact: 0 });
         let mut state = vec![0.0; n];
+        // The same history through the total-only call.
+        let mut state_total = vec![0.0; n];
         for (k, expected) in direct.iter().enumerate() {
             let (t, u, v, rj, mj) = kinematics(k + 1, 0);
             let mut f = Force::default();
-            // SAFETY: a live law used by this thread only; state of n doubles; out valid.
+            let mut total = f64::NAN;
+            // SAFETY: a live law used by this thread only; states of n doubles; outs valid.
             unsafe {
                 assert_eq!(sinterdem_law_prepare_scheduled(law, DT, t), Status::Ok);
                 let status = sinterdem_law_evaluate(law, u, v, R, rj, M, mj, state.as_mut_ptr(), n, &mut f);
+                assert_eq!(status, Status::Ok, "{}", last_error());
+                let p = state_total.as_mut_ptr();
+                let status = sinterdem_law_evaluate_force(law, u, v, R, rj, M, mj, p, n, &mut total);
                 assert_eq!(status, Status::Ok, "{}", last_error());
             }
             assert_eq!(
@@ -186,7 +192,10 @@ fn every_kind_gives_the_library_forces_bit_for_bit() {
                 "{text}\nstep {}: {f:?} != {expected:?}",
                 k + 1
             );
+            assert_eq!(total.to_bits(), expected.total.to_bits(), "{text} step {}", k + 1);
         }
+        assert_eq!(state, state_total);
+        assert!(direct.iter().all(|f| f.total.is_finite()), "{text}");
         // The history means something: a force, and for the Maxwell kinds a state.
         assert!(direct.iter().any(|f| f.total.abs() > 1e-9), "{text}");
         assert_eq!(n > 0, state.iter().any(|&s| s != 0.0), "{text}");
@@ -428,6 +437,10 @@ fn null_pointers_are_refused() {
         assert_eq!(eval(law, state.as_mut_ptr(), ptr::null_mut()), Status::Null);
         assert_eq!(eval(law, ptr::null_mut(), &mut f), Status::Null);
         assert_eq!(last_error(), "sinterdem_law_evaluate: state is NULL");
+        let p = state.as_mut_ptr();
+        let status = sinterdem_law_evaluate_force(law, 1e-8, 0.0, R, R, M, M, p, 2, ptr::null_mut());
+        assert_eq!(status, Status::Null);
+        assert_eq!(last_error(), "sinterdem_law_evaluate_force: force is NULL");
         let (u, ones) = ([1e-8; 2], [1.0; 2]);
         let mut force = [0.0; 2];
         let mut batch = |overlap: *const f64, force: *mut f64| {

@@ -86,7 +86,7 @@ fn the_header_declares_exactly_the_exported_functions() {
         })
         .collect();
     let declared = declared();
-    assert_eq!(declared.len(), 16, "{declared:?}");
+    assert_eq!(declared.len(), 17, "{declared:?}");
     assert_eq!(declared, exported);
 }
 

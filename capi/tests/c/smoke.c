@@ -45,6 +45,9 @@ static void kelvin_voigt(void) {
     CHECK(close_to(f.damping_coefficient, c) && f.stiffness == 1e4);
     CHECK(isinf(f.relaxation_time) && f.neck_radius == 0.0);
     CHECK(f.critical_step > 0.0 && f.critical_step < 2.0 / sqrt(1e4 / (0.5 * m)));
+    double total = 0.0;
+    CHECK(sinterdem_law_evaluate_force(law, u, v, r, r, m, m, NULL, 0, &total) == SINTERDEM_OK);
+    CHECK(total == f.total);
 
     /* A batch: approaching, separating fast (clipped to 0), out of contact, a wall. */
     double overlap[4] = {u, u, -1e-7, u};
