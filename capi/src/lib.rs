@@ -12,6 +12,8 @@
 //! valid for the documented number of elements (and not overlap an output). The tests call
 //! them the way C does.
 
+#![warn(missing_docs)]
+
 mod handle;
 mod law_file;
 mod state;
