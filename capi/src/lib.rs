@@ -101,9 +101,22 @@ fn check_pointer<T>(p: *const T, function: &str, name: &str) -> Result<(), Failu
     Ok(())
 }
 
-/// Boxes `handle` into `*out`.
-fn hand_out(handle: Handle, out: &mut *mut Handle) {
-    *out = Box::into_raw(Box::new(handle));
+/// `*out` = a boxed `make()`, or NULL when `make` fails.
+///
+/// # Safety
+/// `out` is NULL or valid for a write.
+unsafe fn hand_out(
+    function: &str,
+    out: *mut *mut Handle,
+    make: impl FnOnce() -> Result<Handle, Failure>,
+) -> Status {
+    guard(function, || {
+        // SAFETY: the caller's contract.
+        let out = unsafe { deref_mut(out, function, "out") }?;
+        *out = ptr::null_mut();
+        *out = Box::into_raw(Box::new(make()?));
+        Ok(())
+    })
 }
 
 /// `SINTERDEM_ABI_VERSION` of the library.
@@ -136,15 +149,13 @@ pub extern "C" fn sinterdem_status_name(status: c_int) -> *const c_char {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_new(text: *const c_char, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_new";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let text = unsafe { utf8(text, F, "toml_text") }?;
-        hand_out(Handle::new(LawText::parse(text)?), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        hand_out(F, out, || {
+            let text = utf8(text, F, "toml_text")?;
+            Ok(Handle::new(LawText::parse(text)?))
+        })
+    }
 }
 
 /// The UTF-8 string at `p`.
@@ -168,19 +179,17 @@ unsafe fn utf8<'a>(p: *const c_char, function: &str, name: &str) -> Result<&'a s
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_from_file(path: *const c_char, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_from_file";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let path = unsafe { utf8(path, F, "path") }?;
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Failure::new(Status::Io, format!("{path}: cannot read it: {e}")))?;
-        let text =
-            LawText::parse(&text).map_err(|f| Failure::new(f.status, format!("{path}: {}", f.message)))?;
-        hand_out(Handle::new(text), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        hand_out(F, out, || {
+            let path = utf8(path, F, "path")?;
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::new(Status::Io, format!("{path}: cannot read it: {e}")))?;
+            let text = LawText::parse(&text)
+                .map_err(|f| Failure::new(f.status, format!("{path}: {}", f.message)))?;
+            Ok(Handle::new(text))
+        })
+    }
 }
 
 /// A copy of `law`, prepared as it is, into `*out` (NULL on failure).
@@ -190,15 +199,8 @@ pub unsafe extern "C" fn sinterdem_law_from_file(path: *const c_char, out: *mut 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_clone(law: *const Handle, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_clone";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let law = unsafe { deref(law, F, "law") }?;
-        hand_out(law.clone(), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe { hand_out(F, out, || Ok(deref(law, F, "law")?.clone())) }
 }
 
 /// Frees a law; NULL is a no-op.
@@ -232,11 +234,24 @@ pub unsafe extern "C" fn sinterdem_law_kind(law: *const Handle) -> *const c_char
 /// `law` is NULL or a live law; `out` is NULL or valid for a write.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_state_size(law: *const Handle, out: *mut usize) -> Status {
-    const F: &str = "sinterdem_law_state_size";
-    guard(F, || {
+    // SAFETY: the caller's contract.
+    unsafe { query("sinterdem_law_state_size", law, out, |law| Ok(law.state_size())) }
+}
+
+/// `*out = value(law)`, after checking both pointers.
+///
+/// # Safety
+/// `law` is NULL or a live law; `out` is NULL or valid for a write.
+unsafe fn query<T>(
+    function: &str,
+    law: *const Handle,
+    out: *mut T,
+    value: impl FnOnce(&Handle) -> Result<T, Failure>,
+) -> Status {
+    guard(function, || {
         // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = law.state_size();
+        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, "out")?) };
+        *out = value(law)?;
         Ok(())
     })
 }
@@ -247,13 +262,12 @@ pub unsafe extern "C" fn sinterdem_law_state_size(law: *const Handle, out: *mut 
 /// `law` is NULL or a live law; `out` is NULL or valid for a write.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_has_temperature(law: *const Handle, out: *mut c_int) -> Status {
-    const F: &str = "sinterdem_law_has_temperature";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = c_int::from(law.has_temperature());
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        query("sinterdem_law_has_temperature", law, out, |law| {
+            Ok(c_int::from(law.has_temperature()))
+        })
+    }
 }
 
 /// The law file's temperature at `time` (or 293.15 K) into `*out`.
@@ -266,13 +280,12 @@ pub unsafe extern "C" fn sinterdem_law_temperature_at(
     time: f64,
     out: *mut f64,
 ) -> Status {
-    const F: &str = "sinterdem_law_temperature_at";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = law.temperature_at(time)?;
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        query("sinterdem_law_temperature_at", law, out, |law| {
+            law.temperature_at(time)
+        })
+    }
 }
 
 /// Prepares `law` for a step of `dt` s at `time` s and `temperature` K.
