@@ -22,6 +22,11 @@ use glam::DVec3;
 /// # Ok::<(), sinterdem::neighbour::NeighbourError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "DomainBounds", into = "DomainBounds")
+)]
 pub struct Domain {
     lo: DVec3,
     hi: DVec3,
@@ -239,4 +244,34 @@ pub(crate) fn to_image(n: DVec3) -> Result<Image, usize> {
         image[axis] = v as i8;
     }
     Ok(Image(image))
+}
+
+/// A [`Domain`] as serde reads and writes it: its bounds, validated by [`Domain::new`] on the
+/// way in (the periods are recomputed by the same expressions, so bit for bit).
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct DomainBounds {
+    lo: DVec3,
+    hi: DVec3,
+    periodic: [bool; 3],
+}
+
+#[cfg(feature = "serde")]
+impl From<Domain> for DomainBounds {
+    fn from(d: Domain) -> Self {
+        Self {
+            lo: d.lo,
+            hi: d.hi,
+            periodic: d.periodic,
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<DomainBounds> for Domain {
+    type Error = NeighbourError;
+
+    fn try_from(b: DomainBounds) -> Result<Self, NeighbourError> {
+        Self::new(b.lo, b.hi, b.periodic)
+    }
 }

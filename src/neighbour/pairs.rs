@@ -5,6 +5,7 @@ use core::ops::Range;
 
 /// One listed pair: particles `i < j` and the image of `j`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Pair {
     /// First particle, the smaller index.
     pub i: u32,

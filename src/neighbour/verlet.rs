@@ -72,6 +72,28 @@ impl VerletList<CellList> {
         Ok(Self::with_search(CellList::new(skin)?))
     }
 
+    /// A list as a checkpoint recorded it: `pairs` of the last build, with its reference
+    /// positions, domain, largest radius and build count. The previous list is left empty:
+    /// only a rebuild reads it, and a rebuild fills it first.
+    #[cfg(feature = "serde")]
+    pub(crate) fn restored(
+        skin: f64,
+        pairs: PairList,
+        reference: Vec<DVec3>,
+        domain: Option<Domain>,
+        max_radius: f64,
+        builds: u64,
+    ) -> Result<Self, NeighbourError> {
+        Ok(Self {
+            pairs,
+            reference,
+            domain,
+            max_radius,
+            builds,
+            ..Self::new(skin)?
+        })
+    }
+
     /// The particles of the last build sorted by cell (see [`CellList::cell_order`]).
     #[must_use]
     pub fn cell_order(&self) -> &[u32] {
@@ -128,6 +150,12 @@ impl<S: NeighbourSearch> VerletList<S> {
     #[inline]
     pub fn reference_positions(&self) -> &[DVec3] {
         &self.reference
+    }
+
+    /// Largest radius of the last build, m (0 before the first).
+    #[must_use]
+    pub fn max_radius(&self) -> f64 {
+        self.max_radius
     }
 
     /// Number of successful builds so far.

@@ -26,6 +26,8 @@
 //! added to the particles in a serial pass in list order. The result is therefore identical,
 //! bit for bit, on any number of threads (tested).
 
+#[cfg(feature = "serde")]
+mod checkpoint;
 mod lammps_data;
 pub mod output;
 pub mod packing;
@@ -33,6 +35,8 @@ mod parallel;
 mod particles;
 mod walls;
 
+#[cfg(feature = "serde")]
+pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data};
 pub use particles::Particles;
 pub use walls::{Wall, WallMotion};
@@ -52,6 +56,7 @@ pub const CHUNK: usize = 4096;
 
 /// How the solver picks its time step.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum TimeStep {
     /// A fixed step in s.
     Fixed(f64),
@@ -84,6 +89,7 @@ pub enum TimeStep {
 /// params.skin = 1e-4;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct SolverParams {
     /// The particle integrator.
@@ -144,6 +150,7 @@ impl Default for SolverParams {
 /// stress. The stress is the contact part of the virial (no kinetic part): meaningful for a
 /// quasi-static packing.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BoxServo {
     /// Target mean normal stress in Pa (compression positive; 0 for free sintering).
     pub stress: Schedule,
@@ -169,6 +176,7 @@ pub enum SolverError {
 
 /// The energy ledger of a run, in J.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Energy {
     /// Kinetic energy.
     pub kinetic: f64,
@@ -195,6 +203,7 @@ impl Energy {
 
 /// Contact statistics of the last evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ContactStats {
     /// Particle-particle contacts with `u > 0`.
     pub contacts: usize,
@@ -455,20 +464,7 @@ impl<L: ContactModel> Solver<L> {
         // keeps the caller's numbering. States are all default yet, so nothing to carry.
         let order = solver.list.cell_order().to_vec();
         solver.particles.permute(&order);
-        solver.index_by_id = vec![u32::MAX; n];
-        for (k, &id) in solver.particles.id.iter().enumerate() {
-            match solver.index_by_id.get_mut(id as usize) {
-                Some(slot) if *slot == u32::MAX => *slot = k as u32,
-                _ => {
-                    return Err(ParameterError::new(
-                        "particle id",
-                        f64::from(id),
-                        "ids 0..n, each once (as Particles::new numbers them)",
-                    )
-                    .into());
-                }
-            }
-        }
+        solver.index_by_id = index_by_id(&solver.particles.id)?;
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
         solver.rebuild()?;
@@ -932,6 +928,24 @@ impl<L: ContactModel> Solver<L> {
         self.update_time_step();
         Ok(())
     }
+}
+
+/// `index_by_id[id]`: where particle `id` sits in `ids`.
+fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
+    let mut index = vec![u32::MAX; ids.len()];
+    for (k, &id) in ids.iter().enumerate() {
+        match index.get_mut(id as usize) {
+            Some(slot) if *slot == u32::MAX => *slot = k as u32,
+            _ => {
+                return Err(ParameterError::new(
+                    "particle id",
+                    f64::from(id),
+                    "ids 0..n, each once (as Particles::new numbers them)",
+                ));
+            }
+        }
+    }
+    Ok(index)
 }
 
 /// The critical step of a contact probed from a fresh state (the failed state is unusable).

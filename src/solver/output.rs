@@ -44,6 +44,7 @@ use std::io::{self, Write};
 
 /// One wall's entry of a [`SeriesRecord`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WallRecord {
     /// Push of the particles on the wall against its inward normal, N (compression
     /// positive): `-force . normal`.
@@ -61,6 +62,7 @@ pub struct WallRecord {
 
 /// One row of the time series: what a [`SeriesWriter`] writes, taken from a solver.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SeriesRecord {
     /// Time, s.
     pub time: f64,

@@ -6,6 +6,7 @@ use glam::DVec3;
 
 /// Spheres stored as parallel arrays, the layout the integrators and pair loops stream over.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Particles {
     /// Centre positions in m.
     pub position: Vec<DVec3>,

@@ -6,6 +6,7 @@ use glam::DVec3;
 
 /// How a wall moves, always along its own normal.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum WallMotion {
     /// At rest.
     Fixed,
@@ -33,6 +34,7 @@ pub enum WallMotion {
 
 /// A plane wall with an inward unit normal (pointing into the domain where the particles are).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Wall {
     /// A point on the plane, m; it moves with the wall.
     pub point: DVec3,

@@ -1,0 +1,246 @@
+//! The solver's whole state as plain serde data: save it, restore it, continue bit for bit.
+
+use super::{
+    ContactStats, Energy, Particles, Solver, SolverError, SolverParams, Wall, index_by_id, parallel,
+};
+use crate::error::ParameterError;
+use crate::law::ContactModel;
+use crate::neighbour::{Domain, Pair, PairList, VerletList};
+use glam::DVec3;
+
+/// Layout version of [`SolverCheckpoint`]: raised whenever a field is added, removed or
+/// changes meaning, so that a file format built on it can refuse an old checkpoint.
+pub const CHECKPOINT_LAYOUT: u32 = 1;
+
+/// Everything a [`Solver`] needs to go on as if it had not stopped, except the law
+/// ([`Solver::checkpoint`], [`Solver::restore`]).
+///
+/// It holds the particles in the solver's order (with their ids), the domain, the walls with
+/// their speeds and last forces (a servo's state), the settings (integrator, time step,
+/// skin, gravity, the temperature schedule, the box servo), the Verlet list (pairs, the
+/// reference positions and domain of its last build), every contact state, the time, the next
+/// step, the step count, the last contact statistics (which the next step's trapezoidal
+/// books, servo and step control read) and the energy ledger. Schedules are pure functions of
+/// time, with no position to save. What the solver derives from these (the transposed pair
+/// list, the id index, work buffers) is rebuilt on [`Solver::restore`] by the same code.
+///
+/// The law is not in it: its parameters are the caller's configuration, and what a law
+/// caches ([`ContactModel::prepare`]) is recomputed from the step before every evaluation,
+/// by the same expressions, so it comes back exactly. Only its
+/// [`name`](ContactModel::name) is recorded, and checked on restore. (A law of your own whose
+/// `prepare` keeps more than a cache of the step must be saved beside the checkpoint.)
+///
+/// It is plain serde data: write it with any format that keeps every `f64` bit (a binary
+/// format such as bincode or postcard; JSON and TOML do not keep NaN payloads and cannot
+/// write the infinite critical step of a state without contacts). The `sinterdem scene`
+/// command writes it into a versioned, checksummed file.
+///
+/// ```
+/// use glam::DVec3;
+/// use sinterdem::neighbour::Domain;
+/// use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
+/// use sinterdem::{KelvinVoigt, KelvinVoigtParams};
+///
+/// let x: Vec<DVec3> = (0..8).map(|i| DVec3::new(7.5 - 0.99 * i as f64, 0.5, 0.5) * 1e-3).collect();
+/// let v = vec![DVec3::new(0.0, 1e-3, 0.0); 8];
+/// let particles = Particles::new(x, v, vec![0.5e-3; 8], 2500.0, 1.0)?;
+/// let mut params = SolverParams::default();
+/// params.time_step = TimeStep::Fixed(1e-6);
+/// params.skin = 1e-4;
+/// let domain = Domain::new(DVec3::ZERO, DVec3::splat(8e-3), [true; 3])?;
+/// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
+/// let mut solver = Solver::new(law, particles, domain, vec![], params)?;
+/// for _ in 0..100 {
+///     solver.step()?;
+/// }
+/// let saved = solver.checkpoint(); // serialise it, stop, start again, deserialise it
+/// for _ in 0..100 {
+///     solver.step()?;
+/// }
+/// let mut resumed = Solver::restore(law, saved)?;
+/// for _ in 0..100 {
+///     resumed.step()?;
+/// }
+/// assert_eq!(resumed.time().to_bits(), solver.time().to_bits());
+/// assert_eq!(resumed.particles(), solver.particles()); // every position, velocity, force
+/// assert_eq!(resumed.energy(), solver.energy());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolverCheckpoint<S> {
+    /// [`CHECKPOINT_LAYOUT`] of the code that wrote it.
+    pub layout: u32,
+    /// [`ContactModel::name`] of the law of the run.
+    pub law: String,
+    particles: Particles,
+    domain: Domain,
+    walls: Vec<Wall>,
+    params: SolverParams,
+    pairs: Vec<Pair>,
+    reference: Vec<DVec3>,
+    reference_domain: Option<Domain>,
+    max_radius: f64,
+    builds: u64,
+    states: Vec<S>,
+    wall_states: Vec<Vec<S>>,
+    time: f64,
+    dt: f64,
+    steps: u64,
+    strain_rate: f64,
+    stats: ContactStats,
+    energy: Energy,
+}
+
+impl<S> SolverCheckpoint<S> {
+    /// Simulated time of the checkpoint, s.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken up to the checkpoint.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+}
+
+fn mismatch(what: &'static str, value: usize, expected: &'static str) -> SolverError {
+    ParameterError::new(what, value as f64, expected).into()
+}
+
+impl<L: ContactModel> Solver<L> {
+    /// The whole state of the solver now, to continue later with [`Solver::restore`]: see
+    /// [`SolverCheckpoint`].
+    #[must_use]
+    pub fn checkpoint(&self) -> SolverCheckpoint<L::State> {
+        SolverCheckpoint {
+            layout: CHECKPOINT_LAYOUT,
+            law: self.law.name().to_owned(),
+            particles: self.particles.clone(),
+            domain: self.domain,
+            walls: self.walls.clone(),
+            params: self.params.clone(),
+            pairs: self.list.pairs().iter().collect(),
+            reference: self.list.reference_positions().to_vec(),
+            reference_domain: self.list.reference_domain().copied(),
+            max_radius: self.list.max_radius(),
+            builds: self.list.builds(),
+            states: self.states.clone(),
+            wall_states: self.wall_states.clone(),
+            time: self.time,
+            dt: self.dt,
+            steps: self.steps,
+            strain_rate: self.strain_rate,
+            stats: self.stats,
+            energy: self.energy,
+        }
+    }
+
+    /// The solver `checkpoint` was taken of, evaluating its contacts with `law` (the law of
+    /// that run: same kind, same parameters). Its steps from here on are those the saved
+    /// solver would have taken, bit for bit.
+    ///
+    /// # Errors
+    /// [`SolverError::Parameter`] naming what does not fit: another layout version, a law of
+    /// another name, arrays of inconsistent lengths, ids that are not `0..n` each once;
+    /// [`SolverError::Neighbour`] for a pair list that is not a valid sorted list of the
+    /// particles.
+    pub fn restore(law: L, checkpoint: SolverCheckpoint<L::State>) -> Result<Self, SolverError> {
+        let c = checkpoint;
+        if c.layout != CHECKPOINT_LAYOUT {
+            return Err(mismatch(
+                "checkpoint layout",
+                c.layout as usize,
+                "the layout of this version (sinterdem::solver::CHECKPOINT_LAYOUT)",
+            ));
+        }
+        if c.law != law.name() {
+            return Err(ParameterError::new(
+                "checkpoint law",
+                f64::NAN,
+                "a checkpoint of a run with the same law (see SolverCheckpoint::law)",
+            )
+            .into());
+        }
+        let p = &c.particles;
+        let n = p.len();
+        let lengths = [
+            p.velocity.len(),
+            p.force.len(),
+            p.radius.len(),
+            p.mass.len(),
+            p.inv_mass.len(),
+            p.id.len(),
+            p.force_velocity.len(),
+            c.reference.len(),
+        ];
+        if let Some(&bad) = lengths.iter().find(|&&l| l != n) {
+            return Err(mismatch(
+                "checkpoint particle array length",
+                bad,
+                "one entry per particle in every array",
+            ));
+        }
+        if c.wall_states.len() != c.walls.len() || c.wall_states.iter().any(|s| s.len() != n) {
+            return Err(mismatch(
+                "checkpoint wall states",
+                c.wall_states.len(),
+                "one state per particle for each wall",
+            ));
+        }
+        if c.states.len() != c.pairs.len() {
+            return Err(mismatch(
+                "checkpoint contact states",
+                c.states.len(),
+                "one state per listed pair",
+            ));
+        }
+        let pairs = PairList::from_pairs(n, &c.pairs)?;
+        if !pairs.iter().eq(c.pairs.iter().copied()) {
+            return Err(mismatch(
+                "checkpoint pair order",
+                c.pairs.len(),
+                "pairs sorted by (i, j), as the solver keeps them",
+            ));
+        }
+        let index_by_id = index_by_id(&p.id)?;
+        let list = VerletList::restored(
+            c.params.skin,
+            pairs,
+            c.reference,
+            c.reference_domain,
+            c.max_radius,
+            c.builds,
+        )?;
+        let mut solver = Self {
+            law,
+            particles: c.particles,
+            domain: c.domain,
+            walls: c.walls,
+            params: c.params,
+            pair_force: vec![DVec3::ZERO; c.states.len()],
+            list,
+            states: c.states,
+            spare_states: Vec::new(),
+            wall_states: c.wall_states,
+            time: c.time,
+            dt: c.dt,
+            steps: c.steps,
+            strain_rate: c.strain_rate,
+            stats: c.stats,
+            energy: c.energy,
+            chunk_results: Vec::new(),
+            in_offsets: Vec::new(),
+            incoming: Vec::new(),
+            index_by_id,
+        };
+        parallel::transpose(
+            n,
+            solver.list.pairs().j(),
+            &mut solver.in_offsets,
+            &mut solver.incoming,
+        );
+        Ok(solver)
+    }
+}

@@ -1,0 +1,132 @@
+//! `Solver::checkpoint` / `Solver::restore`: a run saved mid-way and restored goes on bit for
+//! bit as the run that did not stop, for every law, with walls, servos and a box servo.
+
+use sinterdem::ContactModel;
+use sinterdem::solver::Solver;
+use sinterdem::spec::{LawVisitor, Scene, SceneSpec};
+
+fn scene(text: &str) -> Scene {
+    toml::from_str::<SceneSpec>(text)
+        .expect("a valid scene file")
+        .build("checkpoint")
+        .expect("a valid scene")
+}
+
+/// Runs `before` steps, checkpoints, runs `after` more; restores the checkpoint into a new
+/// solver and runs it `after` steps; returns both final states (Debug text: every f64 in its
+/// shortest round-trip form, so equal text is equal bits up to NaN payloads).
+struct Continue<'a> {
+    scene: &'a Scene,
+    before: usize,
+    after: usize,
+}
+
+impl LawVisitor for Continue<'_> {
+    type Output = (String, String, u64);
+
+    fn visit<L: ContactModel>(self, law: L) -> Self::Output {
+        let s = self.scene;
+        let packing = s.packing.generate().unwrap();
+        let walls = s
+            .walls
+            .iter()
+            .map(|(face, motion)| packing.face_wall(*face, motion.clone()).unwrap())
+            .collect();
+        let particles = packing.particles(s.density, s.mass_scaling).unwrap();
+        let mut solver = Solver::new(
+            law.clone(),
+            particles,
+            packing.domain().unwrap(),
+            walls,
+            s.solver_params(),
+        )
+        .unwrap();
+        for _ in 0..self.before {
+            solver.step().unwrap();
+        }
+        let saved = solver.checkpoint();
+        assert_eq!(saved.steps(), self.before as u64);
+        for _ in 0..self.after {
+            solver.step().unwrap();
+        }
+        let mut resumed = Solver::restore(law, saved).unwrap();
+        for _ in 0..self.after {
+            resumed.step().unwrap();
+        }
+        let rebuilds = solver.neighbour_list().builds();
+        assert_eq!(resumed.neighbour_list().builds(), rebuilds);
+        (
+            format!("{:?} {:?}", solver.checkpoint(), solver.energy()),
+            format!("{:?} {:?}", resumed.checkpoint(), resumed.energy()),
+            solver.stats().contacts as u64,
+        )
+    }
+}
+
+#[track_caller]
+fn check(text: &str, before: usize, after: usize) {
+    let s = scene(text);
+    let (straight, resumed, contacts) = s.law.visit(Continue {
+        scene: &s,
+        before,
+        after,
+    });
+    assert!(contacts > 0, "the test needs contacts to carry states");
+    assert!(
+        straight == resumed,
+        "resumed run differs:\n{straight}\n---\n{resumed}"
+    );
+}
+
+const PACKING: &str = "[packing]\ncount = 40\nsizes = \"uniform\"\nmin_radius = 8e-6\n\
+    max_radius = 12e-6\nfraction = 0.5\nseed = 5\n[material]\ndensity = 5900.0\n";
+
+#[test]
+fn kelvin_voigt_die_with_a_servo_punch_continues_bit_for_bit() {
+    let text = format!(
+        "{}[box]\nperiodic = [false, false, false]\n\
+         [walls.z_max]\nmotion = \"servo\"\npressure = 1e6\ngain = 1e-9\nmax_speed = 0.05\n\
+         [walls.x_min]\nmotion = \"velocity\"\nspeed = 0.01\n\
+         [law]\nkind = \"kelvin-voigt\"\n[law.kelvin_voigt]\nstiffness = 1e4\ndamping_ratio = 0.7\n\
+         [process]\nend_time = 1e-3\n",
+        PACKING.replace("fraction = 0.5", "fraction = 0.4")
+    );
+    check(&text, 300, 300);
+}
+
+#[test]
+fn maxwell_in_a_periodic_box_under_gravity_continues_bit_for_bit() {
+    let text = format!(
+        "{PACKING}[box]\nperiodic = [true, true, false]\ngravity = [0.0, 0.0, -9.81]\n\
+         [law]\nkind = \"maxwell\"\n[law.maxwell]\nstiffness = 1e4\nviscosity = 1e-3\n\
+         [process]\nend_time = 1e-3\n[numerics]\nintegrator = \"velocity-verlet\"\n"
+    );
+    check(&text, 300, 300);
+}
+
+#[test]
+fn sintering_under_a_box_servo_continues_bit_for_bit() {
+    let text = format!(
+        "{PACKING}[box]\nperiodic = [true, true, true]\nstress = [[0.0, 1e6], [0.001, 0.0]]\n\
+         gain = 1e-5\nmax_strain_per_step = 1e-5\n\
+         [law]\nkind = \"sintering\"\n[law.sintering]\nstiffness = 1e5\nelastic_damping_ratio = 0.7\n\
+         time_scale = 3e5\n[process]\nend_time = 1e-2\ntemperature = [[0.0, 1473.0], [1e-2, 1673.0]]\n\
+         [numerics]\nmass_scaling = 1e5\nsafety_factor = 0.25\n"
+    );
+    check(&text, 200, 200);
+}
+
+#[test]
+fn blend_across_its_ramp_continues_bit_for_bit() {
+    let text = format!(
+        "{PACKING}[box]\nperiodic = [true, true, false]\n\
+         [walls.z_max]\nmotion = \"servo\"\npressure = [[0.0, 1e6], [1e-3, 2e6]]\ngain = 1e-10\n\
+         max_speed = 1e-3\n\
+         [law]\nkind = \"blend\"\n[law.kelvin_voigt]\nstiffness = 1e5\ndamping_ratio = 0.7\n\
+         [law.sintering]\nstiffness = 1e5\nelastic_damping_ratio = 0.7\ntime_scale = 1.2e4\n\
+         [law.blend]\nramp = \"time\"\nstart = 0.0\nwidth = 1e-3\n\
+         [process]\nend_time = 1e-2\ntemperature = 1673.0\n\
+         [numerics]\nmass_scaling = 1e5\nsafety_factor = 0.25\n"
+    );
+    check(&text, 200, 200);
+}
