@@ -33,19 +33,67 @@ use crate::law::Sintering;
 
 /// A history as the user writes it: a constant or a table of `(time s, value)` points.
 ///
-/// With serde it is untagged: a number is a constant, a list of `[time, value]` pairs is a
-/// table (`temperature = 1573.0` or `temperature = [[0.0, 1273.0], [1800.0, 1573.0]]` in TOML).
+/// With serde it is untagged in a human-readable format: a number is a constant, a list of
+/// `[time, value]` pairs is a table (`temperature = 1573.0` or
+/// `temperature = [[0.0, 1273.0], [1800.0, 1573.0]]` in TOML). A binary format (bincode,
+/// postcard: a solver checkpoint) cannot tell the two apart by their shape, so there it is an
+/// ordinary tagged enum.
 /// It becomes usable through [`Schedule::new`] (or [`Schedule::temperature`]), which
 /// validates it.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(untagged))]
 pub enum ScheduleSpec {
     /// The same value at every time (K, N, ... as the caller's quantity).
     Constant(f64),
     /// `(time s, value)` points, times strictly increasing: linear between points, constant
     /// before the first and after the last.
     Table(Vec<(f64, f64)>),
+}
+
+/// Serde of [`ScheduleSpec`]: untagged where the format reads by shape, tagged elsewhere.
+#[cfg(feature = "serde")]
+mod spec_serde {
+    use super::ScheduleSpec;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Untagged {
+        Constant(f64),
+        Table(Vec<(f64, f64)>),
+    }
+
+    #[derive(Serialize, Deserialize)]
+    enum Tagged {
+        Constant(f64),
+        Table(Vec<(f64, f64)>),
+    }
+
+    impl Serialize for ScheduleSpec {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            match (self.clone(), s.is_human_readable()) {
+                (ScheduleSpec::Constant(v), true) => Untagged::Constant(v).serialize(s),
+                (ScheduleSpec::Table(t), true) => Untagged::Table(t).serialize(s),
+                (ScheduleSpec::Constant(v), false) => Tagged::Constant(v).serialize(s),
+                (ScheduleSpec::Table(t), false) => Tagged::Table(t).serialize(s),
+            }
+        }
+    }
+
+    impl<'de> Deserialize<'de> for ScheduleSpec {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            Ok(if d.is_human_readable() {
+                match Untagged::deserialize(d)? {
+                    Untagged::Constant(v) => Self::Constant(v),
+                    Untagged::Table(t) => Self::Table(t),
+                }
+            } else {
+                match Tagged::deserialize(d)? {
+                    Tagged::Constant(v) => Self::Constant(v),
+                    Tagged::Table(t) => Self::Table(t),
+                }
+            })
+        }
+    }
 }
 
 impl From<f64> for ScheduleSpec {

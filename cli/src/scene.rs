@@ -11,19 +11,26 @@
 //! unknown key, a value out of range, a packing that cannot be generated; nothing is
 //! written), 1 when the run itself fails (what was written so far stays).
 
+mod checkpoint;
+mod files;
+
 use crate::chart;
 use crate::failure::{Failure, input};
 use crate::input::read_toml;
-use crate::progress::Progress;
+use crate::progress::Progress as Meter;
 use anyhow::{Context as _, anyhow};
+use checkpoint::{Identity, Progress};
+use files::{Lock, write_atomic};
 use sinterdem::ContactModel;
 use sinterdem::solver::Solver;
 use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
 use sinterdem::spec::{LawVisitor, Scene, SceneSpec};
 use std::fs::File;
-use std::io::{BufWriter, Write as _};
+use std::io::{BufWriter, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Options of `sinterdem scene`.
@@ -32,6 +39,24 @@ pub struct Args {
     /// The scene file (every key: docs/scenes.md; examples in examples/scenes/).
     #[arg(value_name = "FILE.toml")]
     file: PathBuf,
+    /// Continue the scene from its last checkpoint (`checkpoint.bin` in its output
+    /// directory), with the same scene file: the outputs come out as an uninterrupted run's.
+    #[arg(long, conflicts_with = "overwrite")]
+    resume: bool,
+    /// Replace the outputs of an earlier run of the scene (without it such a directory is
+    /// refused).
+    #[arg(long)]
+    overwrite: bool,
+}
+
+/// How the run ended.
+enum Stop {
+    /// At `end_time`, every output written.
+    Finished,
+    /// The solver failed; what was written so far stays.
+    Failed(anyhow::Error),
+    /// By this signal, after a checkpoint.
+    Interrupted(usize),
 }
 
 /// What the run reports at the end.
@@ -41,13 +66,7 @@ struct Summary {
     dt_range: (f64, f64),
     records: Vec<SeriesRecord>,
     snapshots: usize,
-    failure: Option<anyhow::Error>,
-}
-
-fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
-    File::create(path)
-        .map(BufWriter::new)
-        .with_context(|| format!("cannot write {}", path.display()))
+    stop: Stop,
 }
 
 /// The scene file at `path`, named after it when it gives no name.
@@ -63,19 +82,83 @@ struct Run<'a> {
     scene: &'a Scene,
     packing: &'a Packing,
     dir: &'a Path,
+    identity: &'a Identity,
+    resume: bool,
+    /// The number of the signal that asks the run to stop (0: none yet).
+    signal: &'a AtomicUsize,
 }
 
 impl LawVisitor for Run<'_> {
     type Output = anyhow::Result<Summary>;
 
     fn visit<L: ContactModel>(self, law: L) -> Self::Output {
-        run(self.scene, law, self.packing, self.dir)
+        run(&self, law)
     }
 }
 
-/// The run loop, monomorphised for the scene's law.
-fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) -> anyhow::Result<Summary> {
-    let io = |e: std::io::Error| anyhow::Error::new(e).context(format!("writing under {}", dir.display()));
+/// The files of a run and where they stand.
+struct Outputs<'a> {
+    dir: &'a Path,
+    identity: &'a Identity,
+    series: SeriesWriter<BufWriter<File>>,
+    progress: Progress,
+}
+
+impl Outputs<'_> {
+    fn io(&self) -> impl Fn(std::io::Error) -> anyhow::Error + use<> {
+        let dir = self.dir.display().to_string();
+        move |e| anyhow::Error::new(e).context(format!("writing under {dir}"))
+    }
+
+    /// Appends a row, flushed whole to the file.
+    fn record<L: ContactModel>(&mut self, solver: &Solver<L>) -> anyhow::Result<()> {
+        let io = self.io();
+        let r = SeriesRecord::of(solver);
+        self.series.write(&r).map_err(&io)?;
+        self.series.flush().map_err(&io)?;
+        self.progress.records.push(r);
+        Ok(())
+    }
+
+    /// Writes the next snapshot, then the PVD that lists it.
+    fn snapshot<L: ContactModel>(&mut self, solver: &Solver<L>) -> anyhow::Result<()> {
+        let io = self.io();
+        let file = files::snapshot_name(self.progress.snapshots.len());
+        let mut bytes = Vec::new();
+        write_vtu(&mut bytes, solver).map_err(io)?;
+        write_atomic(self.dir, &file, &bytes)?;
+        self.progress.snapshots.push((solver.time(), file));
+        write_pvd_file(self.dir, &self.progress.snapshots)
+    }
+
+    /// Writes the checkpoint of this moment: the series synced to disk first, so the
+    /// checkpoint never counts a byte the file could lose.
+    fn checkpoint<L: ContactModel>(&mut self, solver: &Solver<L>, finished: bool) -> anyhow::Result<()> {
+        let io = self.io();
+        let out = self.series.get_mut();
+        out.flush().map_err(&io)?;
+        out.get_ref().sync_data().map_err(&io)?;
+        self.progress.series_bytes = out.stream_position().map_err(io)?;
+        self.progress.finished = finished;
+        let bytes = checkpoint::encode(self.identity, &self.progress, &solver.checkpoint())?;
+        write_atomic(self.dir, checkpoint::FILE, &bytes)
+    }
+}
+
+/// The PVD of `snapshots` (none while there are none).
+fn write_pvd_file(dir: &Path, snapshots: &[(f64, String)]) -> anyhow::Result<()> {
+    if snapshots.is_empty() {
+        return Ok(());
+    }
+    let mut bytes = Vec::new();
+    write_pvd(&mut bytes, snapshots)?;
+    write_atomic(dir, files::PVD, &bytes)
+}
+
+/// The solver, the outputs and the schedule of a new run, with its first row, snapshot and
+/// checkpoint written.
+fn start<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<L>, Outputs<'a>)> {
+    let (scene, packing) = (ctx.scene, ctx.packing);
     let particles = packing.particles(scene.density, scene.mass_scaling)?;
     let domain = packing.domain()?;
     let walls = scene
@@ -83,60 +166,108 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         .iter()
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut solver = Solver::new(law, particles, domain, walls, scene.solver_params())?;
-    let mut series =
-        SeriesWriter::with_wall_names(create(&dir.join("series.csv"))?, &scene.wall_names()).map_err(io)?;
-    let mut records = Vec::new();
-    let mut snapshots: Vec<(f64, String)> = Vec::new();
-    let snapshot = |solver: &Solver<L>, snapshots: &mut Vec<(f64, String)>| -> anyhow::Result<()> {
-        let file = format!("snapshot_{:05}.vtu", snapshots.len());
-        let mut out = create(&dir.join(&file))?;
-        write_vtu(&mut out, solver).map_err(io)?;
-        out.flush().map_err(io)?;
-        snapshots.push((solver.time(), file));
-        Ok(())
+    let solver = Solver::new(law, particles, domain, walls, scene.solver_params())?;
+    let path = ctx.dir.join(files::SERIES);
+    let file = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+    let series = SeriesWriter::with_wall_names(BufWriter::new(file), &scene.wall_names())?;
+    let mut out = Outputs {
+        dir: ctx.dir,
+        identity: ctx.identity,
+        series,
+        progress: Progress {
+            series_bytes: 0,
+            records: Vec::new(),
+            snapshots: Vec::new(),
+            next_series: scene.series_interval,
+            next_snapshot: scene.snapshot_interval,
+            next_checkpoint: scene.checkpoint_interval,
+            dt_range: (f64::INFINITY, 0.0),
+            finished: false,
+        },
     };
-    let record = |solver: &Solver<L>, series: &mut SeriesWriter<_>, records: &mut Vec<SeriesRecord>| {
-        let r = SeriesRecord::of(solver);
-        series.write(&r).map_err(io)?;
-        records.push(r);
-        anyhow::Ok(())
-    };
-    record(&solver, &mut series, &mut records)?;
+    out.record(&solver)?;
     if scene.snapshot_interval > 0.0 {
-        snapshot(&solver, &mut snapshots)?;
+        out.snapshot(&solver)?;
     }
-    let mut next_series = scene.series_interval;
-    let mut next_snapshot = scene.snapshot_interval;
-    let mut progress = Progress::new(0.0, 0.25);
+    if scene.checkpoint_interval > 0.0 {
+        out.checkpoint(&solver, false)?;
+    }
+    Ok((solver, out))
+}
+
+/// The solver and outputs of the checkpoint, the directory rolled back to it.
+fn resume<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<L>, Outputs<'a>)> {
+    let path = ctx.dir.join(checkpoint::FILE);
+    let (progress, saved) = checkpoint::read::<L::State>(&path, ctx.identity)?;
+    let solver =
+        Solver::restore(law, saved).with_context(|| format!("{}: the solver state", path.display()))?;
+    let file = files::roll_back(ctx.dir, &progress, |s| write_pvd_file(ctx.dir, s))?;
+    let series = SeriesWriter::resume(
+        BufWriter::new(file),
+        &ctx.scene.wall_names(),
+        progress.records.len(),
+    )?;
+    let out = Outputs {
+        dir: ctx.dir,
+        identity: ctx.identity,
+        series,
+        progress,
+    };
+    Ok((solver, out))
+}
+
+/// The run loop, monomorphised for the scene's law.
+fn run<L: ContactModel>(ctx: &Run<'_>, law: L) -> anyhow::Result<Summary> {
+    let scene = ctx.scene;
+    let (mut solver, mut out) = if ctx.resume {
+        resume(ctx, law)?
+    } else {
+        start(ctx, law)?
+    };
+    let mut meter = Meter::new(0.0, 0.25);
     let started = Instant::now();
-    let mut dt_range = (f64::INFINITY, 0.0f64);
-    let mut failure = None;
+    let mut stop = Stop::Finished;
     // Stop within a small fraction of a step of the end time rather than one step past it.
     while solver.time() < scene.end_time * (1.0 - 1e-12) {
         let dt = solver.dt();
-        dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
+        let p = &mut out.progress;
+        p.dt_range = (p.dt_range.0.min(dt), p.dt_range.1.max(dt));
         if let Err(e) = solver.step() {
-            failure = Some(e.into());
+            stop = Stop::Failed(e.into());
             break;
         }
         let t = solver.time();
-        if t >= next_series * (1.0 - 1e-12) {
-            record(&solver, &mut series, &mut records)?;
-            while next_series <= t * (1.0 + 1e-12) {
-                next_series += scene.series_interval;
+        if t >= out.progress.next_series * (1.0 - 1e-12) {
+            out.record(&solver)?;
+            let next = &mut out.progress.next_series;
+            while *next <= t * (1.0 + 1e-12) {
+                *next += scene.series_interval;
             }
         }
-        if scene.snapshot_interval > 0.0 && t >= next_snapshot * (1.0 - 1e-12) {
-            snapshot(&solver, &mut snapshots)?;
-            while next_snapshot <= t * (1.0 + 1e-12) {
-                next_snapshot += scene.snapshot_interval;
+        if scene.snapshot_interval > 0.0 && t >= out.progress.next_snapshot * (1.0 - 1e-12) {
+            out.snapshot(&solver)?;
+            let next = &mut out.progress.next_snapshot;
+            while *next <= t * (1.0 + 1e-12) {
+                *next += scene.snapshot_interval;
             }
+        }
+        if scene.checkpoint_interval > 0.0 && t >= out.progress.next_checkpoint * (1.0 - 1e-12) {
+            let next = &mut out.progress.next_checkpoint;
+            while *next <= t * (1.0 + 1e-12) {
+                *next += scene.checkpoint_interval;
+            }
+            out.checkpoint(&solver, false)?;
+        }
+        let signal = ctx.signal.load(Ordering::Relaxed);
+        if signal != 0 {
+            out.checkpoint(&solver, false)?;
+            stop = Stop::Interrupted(signal);
+            break;
         }
         if solver.steps() % 64 == 0 {
             let density = solver.relative_density();
             let frac = (t / scene.end_time).clamp(0.0, 1.0);
-            progress.show(frac, |elapsed| {
+            meter.show(frac, |elapsed| {
                 let left = if frac > 0.0 {
                     elapsed * (1.0 - frac) / frac
                 } else {
@@ -147,26 +278,32 @@ fn run<L: ContactModel>(scene: &Scene, law: L, packing: &Packing, dir: &Path) ->
         }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
-    progress.done();
-    if records.last().is_none_or(|r| r.step != solver.steps()) {
-        record(&solver, &mut series, &mut records)?;
-    }
-    if scene.snapshot_interval > 0.0 && snapshots.last().is_none_or(|s| s.0 != solver.time()) {
-        snapshot(&solver, &mut snapshots)?;
-    }
-    series.flush().map_err(io)?;
-    if !snapshots.is_empty() {
-        let mut pvd = create(&dir.join("snapshots.pvd"))?;
-        write_pvd(&mut pvd, &snapshots).map_err(io)?;
-        pvd.flush().map_err(io)?;
+    meter.done();
+    if !matches!(stop, Stop::Interrupted(_)) {
+        if out
+            .progress
+            .records
+            .last()
+            .is_none_or(|r| r.step != solver.steps())
+        {
+            out.record(&solver)?;
+        }
+        let last_snapshot = out.progress.snapshots.last();
+        if scene.snapshot_interval > 0.0 && last_snapshot.is_none_or(|s| s.0 != solver.time()) {
+            out.snapshot(&solver)?;
+        }
+        write_chart(scene, &out.progress.records, ctx.dir)?;
+        if matches!(stop, Stop::Finished) {
+            out.checkpoint(&solver, true)?;
+        }
     }
     Ok(Summary {
         steps: solver.steps(),
         wall_seconds,
-        dt_range,
-        records,
-        snapshots: snapshots.len(),
-        failure,
+        dt_range: out.progress.dt_range,
+        snapshots: out.progress.snapshots.len(),
+        records: out.progress.records,
+        stop,
     })
 }
 
@@ -195,7 +332,7 @@ fn axis(column: &str) -> (String, f64) {
     (label, scale)
 }
 
-fn write_chart(scene: &Scene, records: &[SeriesRecord], path: &Path) -> anyhow::Result<()> {
+fn write_chart(scene: &Scene, records: &[SeriesRecord], dir: &Path) -> anyhow::Result<()> {
     let names = scene.wall_names();
     let c = &scene.chart;
     let (x_label, x_scale) = axis(&c.x);
@@ -238,7 +375,7 @@ fn write_chart(scene: &Scene, records: &[SeriesRecord], path: &Path) -> anyhow::
         log_y: c.log_y,
         series,
     };
-    std::fs::write(path, chart::render(&[panel])).with_context(|| format!("cannot write {}", path.display()))
+    write_atomic(dir, files::CHART, chart::render(&[panel]).as_bytes())
 }
 
 fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
@@ -337,25 +474,92 @@ pub fn main(args: &Args) -> Result<(), Failure> {
     );
     let dir = scene.output_dir();
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    // Old snapshots of an earlier run of the same scene would mix with the new ones.
-    if let Ok(entries) = std::fs::read_dir(&dir) {
-        for e in entries.flatten() {
-            let name = e.file_name();
-            let name = name.to_string_lossy();
-            if name.starts_with("snapshot_") && name.ends_with(".vtu") {
-                let _ = std::fs::remove_file(e.path());
-            }
+    refuse_scene_among_outputs(&args.file, &dir).map_err(input)?;
+    let _lock = Lock::take(&dir).map_err(input)?;
+    let text = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
+    let identity = Identity::of(&scene, &text);
+    let saved = dir.join(checkpoint::FILE);
+    if args.resume {
+        if !saved.is_file() {
+            return Err(input(anyhow!(
+                "{} holds no checkpoint to resume from (a run writes one every [output] checkpoint_interval, and when interrupted)",
+                dir.display()
+            )));
         }
+        let progress = checkpoint::read_progress(&saved, &identity).map_err(input)?;
+        if progress.finished {
+            println!(
+                "scene {}: the run in {} is finished (t = {:.4e} s); nothing to resume",
+                scene.name,
+                dir.display(),
+                progress.records.last().map_or(0.0, |r| r.time)
+            );
+            return Ok(());
+        }
+    } else {
+        let earlier = files::earlier_outputs(&dir)?;
+        if !earlier.is_empty() && !args.overwrite {
+            return Err(input(anyhow!(
+                "{} holds the outputs of an earlier run ({}): pass --resume to continue it, or --overwrite to replace it",
+                dir.display(),
+                earlier.join(", ")
+            )));
+        }
+        files::clear(&dir)?;
+    }
+    // SIGINT and SIGTERM only raise a flag; the loop finishes its step, checkpoints and stops.
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize)
+            .context("cannot install the signal handlers")?;
     }
     let summary = scene.law.visit(Run {
         scene: &scene,
         packing: &packing,
         dir: &dir,
+        identity: &identity,
+        resume: args.resume,
+        signal: &signal,
     })?;
-    write_chart(&scene, &summary.records, &dir.join("chart.svg"))?;
     print_summary(&scene, &packing, &summary, &dir);
-    match summary.failure {
-        None => Ok(()),
-        Some(e) => Err(e.context("the run stopped").into()),
+    match summary.stop {
+        Stop::Finished => Ok(()),
+        Stop::Failed(e) => Err(e.context("the run stopped").into()),
+        Stop::Interrupted(sig) => Err(Failure {
+            status: 128 + sig as u8,
+            error: anyhow!(
+                "interrupted by signal {sig} at t = {:.6e} s after step {}: checkpoint written to {}; continue with --resume",
+                summary.records.last().map_or(0.0, |r| r.time),
+                summary.steps,
+                saved.display()
+            ),
+        }),
     }
+}
+
+/// The scene file must not be one of the files the run writes (through links too).
+fn refuse_scene_among_outputs(file: &Path, dir: &Path) -> anyhow::Result<()> {
+    let (Ok(file), Ok(dir)) = (file.canonicalize(), dir.canonicalize()) else {
+        return Ok(());
+    };
+    if file.parent() == Some(dir.as_path()) {
+        let name = file
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ours = [
+            files::SERIES,
+            files::PVD,
+            files::CHART,
+            files::LOCK,
+            checkpoint::FILE,
+        ];
+        if ours.contains(&name.as_str()) || (name.starts_with("snapshot_") && name.ends_with(".vtu")) {
+            anyhow::bail!(
+                "the scene file {} is one of the outputs the run writes",
+                file.display()
+            );
+        }
+    }
+    Ok(())
 }

@@ -422,7 +422,19 @@ impl<W: Write> SeriesWriter<W> {
     /// # Errors
     /// The error of `out`; [`io::ErrorKind::InvalidInput`] for a name that is empty or holds
     /// a comma, quote or line break.
-    pub fn with_wall_names<S: AsRef<str>>(mut out: W, wall_names: &[S]) -> io::Result<Self> {
+    pub fn with_wall_names<S: AsRef<str>>(out: W, wall_names: &[S]) -> io::Result<Self> {
+        let mut writer = Self::resume(out, wall_names, 0)?;
+        writeln!(writer.out, "{}", writer.columns().join(","))?;
+        Ok(writer)
+    }
+
+    /// A writer that goes on with a series whose header and first `rows` rows `out` already
+    /// holds (a run restarted from a checkpoint, its file cut back to that row): writes no
+    /// header.
+    ///
+    /// # Errors
+    /// As [`with_wall_names`](Self::with_wall_names).
+    pub fn resume<S: AsRef<str>>(out: W, wall_names: &[S], rows: usize) -> io::Result<Self> {
         let wall_names: Vec<String> = wall_names.iter().map(|s| s.as_ref().to_owned()).collect();
         if let Some(bad) = wall_names
             .iter()
@@ -433,12 +445,10 @@ impl<W: Write> SeriesWriter<W> {
                 format!("wall name {bad:?}: expected a non-empty name without commas, quotes or line breaks"),
             ));
         }
-        let columns = columns(&wall_names);
-        writeln!(out, "{}", columns.join(","))?;
         Ok(Self {
             out,
             wall_names,
-            rows: 0,
+            rows,
             line: String::new(),
         })
     }
@@ -511,6 +521,11 @@ impl<W: Write> SeriesWriter<W> {
     /// The error of the output.
     pub fn flush(&mut self) -> io::Result<()> {
         self.out.flush()
+    }
+
+    /// The output, to flush, sync or locate it between rows.
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.out
     }
 
     /// The output, after flushing nothing further.

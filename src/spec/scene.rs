@@ -111,6 +111,8 @@ pub struct OutputTable {
     pub series_interval: Option<f64>,
     /// `snapshot_interval`, s (0: none); `end_time / 10` when absent.
     pub snapshot_interval: Option<f64>,
+    /// `checkpoint_interval`, s of simulated time (0: none); `end_time / 20` when absent.
+    pub checkpoint_interval: Option<f64>,
     /// `chart_x` column; `time` when absent.
     pub chart_x: Option<String>,
     /// `chart_y` columns; `["relative_density"]` when absent.
@@ -177,6 +179,8 @@ pub struct Scene {
     pub series_interval: f64,
     /// Simulated time between snapshots, s; 0 for none.
     pub snapshot_interval: f64,
+    /// Simulated time between checkpoints, s; 0 for none.
+    pub checkpoint_interval: f64,
     /// The chart of the run.
     pub chart: ChartSpec,
 }
@@ -336,6 +340,16 @@ impl SceneSpec {
             )?,
             None => end_time / 10.0,
         };
+        let checkpoint_interval = match o.checkpoint_interval {
+            Some(v) => check(
+                "output",
+                "checkpoint_interval",
+                v,
+                |v| v >= 0.0,
+                "a finite value >= 0 s (0 = no checkpoints)",
+            )?,
+            None => end_time / 20.0,
+        };
         let chart = ChartSpec {
             x: o.chart_x.clone().unwrap_or_else(|| "time".into()),
             y: o.chart_y
@@ -362,6 +376,7 @@ impl SceneSpec {
             directory: o.directory.clone().unwrap_or_else(|| PathBuf::from("results")),
             series_interval,
             snapshot_interval,
+            checkpoint_interval,
             chart,
         };
         check_chart(&scene.chart, &scene.columns())?;
