@@ -1,0 +1,297 @@
+//! `sinterdem scene --resume`: runs killed (SIGKILL) at several moments and resumed write the
+//! same bytes, in every output file, as a run that was never stopped; SIGINT checkpoints and
+//! exits 130; checkpoints of another scene, law or file and torn checkpoints are refused; a
+//! live run's directory is refused and a dead run's lock taken over.
+//!
+//! Each scene writes to `out/` under the working directory the test gives it, so the same
+//! scene file (same bytes, same checkpoint identity) runs in several directories.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const EXE: &str = env!("CARGO_BIN_EXE_sinterdem");
+
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sinterdem-resume-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("writable temporary directory");
+    dir
+}
+
+/// A die pressed by a punch at constant speed: Kelvin-Voigt, six walls.
+const COMPACTION: &str = "name = \"press\"\n[packing]\ncount = 30\nsizes = \"uniform\"\n\
+    min_radius = 8e-6\nmax_radius = 12e-6\nfraction = 0.4\nseed = 3\n[material]\ndensity = 5900.0\n\
+    [box]\nperiodic = [false, false, false]\n[walls.z_max]\nmotion = \"velocity\"\nspeed = 0.05\n\
+    [walls.x_min]\nmotion = \"servo\"\npressure = [[0.0, 0.0], [4e-4, 5e6]]\ngain = 1e-9\nmax_speed = 0.01\n\
+    [law]\nkind = \"kelvin-voigt\"\n[process]\nend_time = 4e-4\n\
+    [output]\ndirectory = \"out\"\nseries_interval = 4e-6\nsnapshot_interval = 4e-5\n\
+    checkpoint_interval = 4e-5\n";
+
+/// Free sintering in a periodic box under a stress servo: the blend law across its ramp.
+const SINTERING: &str = "name = \"sinter\"\n[packing]\ncount = 30\nsizes = \"uniform\"\n\
+    min_radius = 8e-6\nmax_radius = 12e-6\nfraction = 0.5\nseed = 4\n[material]\ndensity = 5900.0\n\
+    [box]\nperiodic = [true, true, true]\nstress = [[0.0, 1e6], [0.004, 1e6], [0.008, 0.0]]\n\
+    gain = 1e-5\nmax_strain_per_step = 1e-5\n[law]\nkind = \"blend\"\n\
+    [law.kelvin_voigt]\nstiffness = 1e5\ndamping_ratio = 0.7\n\
+    [law.sintering]\nstiffness = 1e5\nelastic_damping_ratio = 0.7\ntime_scale = 3e5\n\
+    [law.blend]\nramp = \"time\"\nstart = 0.004\nwidth = 0.004\n\
+    [process]\nend_time = 0.02\ntemperature = [[0.0, 1573.0], [0.01, 1673.0]]\n\
+    [numerics]\nmass_scaling = 1e5\nsafety_factor = 0.25\n\
+    [output]\ndirectory = \"out\"\nseries_interval = 2e-4\nsnapshot_interval = 2e-3\n\
+    checkpoint_interval = 2e-3\n";
+
+/// The scene file, written once beside the working directories.
+fn scene_file(root: &Path, text: &str) -> PathBuf {
+    let path = root.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn command(cwd: &Path, scene: &Path, flags: &[&str]) -> Command {
+    std::fs::create_dir_all(cwd).unwrap();
+    let mut c = Command::new(EXE);
+    c.current_dir(cwd).arg("scene").arg(scene).args(flags);
+    c
+}
+
+fn run(cwd: &Path, scene: &Path, flags: &[&str]) -> Output {
+    command(cwd, scene, flags)
+        .output()
+        .expect("the sinterdem binary runs")
+}
+
+fn spawn(cwd: &Path, scene: &Path, flags: &[&str]) -> Child {
+    command(cwd, scene, flags)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("the sinterdem binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn rows(dir: &Path) -> usize {
+    std::fs::read(dir.join("series.csv")).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+}
+
+/// Waits until `series.csv` under `dir` has `n` lines, or the child ends; true if it still runs.
+fn wait_for_rows(child: &mut Child, dir: &Path, n: usize) -> bool {
+    let start = Instant::now();
+    while rows(dir) < n {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        assert!(start.elapsed() < Duration::from_secs(300), "no progress in 300 s");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    true
+}
+
+/// Every file of the run (the lock, which holds a pid, aside), name and bytes.
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "run.lock")
+        .map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
+#[track_caller]
+fn assert_same_files(reference: &Path, resumed: &Path) -> usize {
+    let (a, b) = (outputs(reference), outputs(resumed));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a), names(&b), "not the same files");
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs ({} and {} bytes)", x.len(), y.len());
+    }
+    a.iter().map(|(_, x)| x.len()).sum()
+}
+
+/// Runs the scene uninterrupted, then again killed with SIGKILL once `series.csv` has each
+/// of `kill_rows` lines and resumed after each kill; compares every output byte for byte.
+fn killed_and_resumed_match(test: &str, scene_text: &str, name: &str, kill_rows: &[usize]) {
+    let root = scratch(test);
+    let scene = scene_file(&root, scene_text);
+    let reference = root.join("reference");
+    let out = run(&reference, &scene, &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let total = rows(&reference.join("out").join(name));
+    assert!(
+        total > *kill_rows.last().unwrap(),
+        "the kill points must fall inside the run"
+    );
+
+    let work = root.join("killed");
+    let dir = work.join("out").join(name);
+    let mut flags: &[&str] = &[];
+    let mut kills = 0;
+    for &n in kill_rows {
+        let mut child = spawn(&work, &scene, flags);
+        if wait_for_rows(&mut child, &dir, n) {
+            child.kill().unwrap();
+            kills += 1;
+        }
+        let status = child.wait().unwrap();
+        assert!(status.code().is_none_or(|c| c == 0), "{status:?}");
+        // Killed before its first checkpoint, a run starts over.
+        flags = if dir.join("checkpoint.bin").is_file() {
+            &["--resume"]
+        } else {
+            &["--overwrite"]
+        };
+    }
+    assert!(
+        kills >= kill_rows.len() - 1,
+        "the run ended before most kill points"
+    );
+    let out = run(&work, &scene, flags);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let bytes = assert_same_files(&reference.join("out").join(name), &dir);
+    assert!(bytes > 10_000, "{bytes} bytes compared");
+}
+
+#[test]
+fn a_compaction_killed_four_times_and_resumed_writes_the_same_bytes() {
+    killed_and_resumed_match("compaction", COMPACTION, "press", &[2, 15, 40, 80]);
+}
+
+#[test]
+fn a_sintering_run_killed_four_times_and_resumed_writes_the_same_bytes() {
+    killed_and_resumed_match("sintering", SINTERING, "sinter", &[3, 30, 55, 90]);
+}
+
+#[test]
+fn sigint_checkpoints_exits_130_and_the_resumed_run_matches() {
+    let root = scratch("sigint");
+    let scene = scene_file(&root, SINTERING);
+    let reference = root.join("reference");
+    assert!(run(&reference, &scene, &[]).status.success());
+    let work = root.join("interrupted");
+    let dir = work.join("out/sinter");
+    let mut child = spawn(&work, &scene, &[]);
+    assert!(wait_for_rows(&mut child, &dir, 25), "the run ended too soon");
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    // The checkpoint is of the moment it stopped: no later row than it counts.
+    let written = rows(&dir);
+    let out = run(&work, &scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(rows(&dir) > written);
+    assert_same_files(&reference.join("out/sinter"), &dir);
+    // A finished run is not resumed again, nor silently mixed with a new one.
+    let again = run(&work, &scene, &["--resume"]);
+    assert!(again.status.success());
+    assert!(
+        text(&again.stdout).contains("is finished"),
+        "{}",
+        text(&again.stdout)
+    );
+    let fresh = run(&work, &scene, &[]);
+    assert_eq!(fresh.status.code(), Some(2));
+    assert!(
+        text(&fresh.stderr).contains("--overwrite"),
+        "{}",
+        text(&fresh.stderr)
+    );
+    assert_same_files(&reference.join("out/sinter"), &dir);
+}
+
+#[test]
+fn checkpoints_of_another_law_scene_file_or_scene_and_torn_ones_are_refused() {
+    let root = scratch("refused");
+    let scene = scene_file(&root, COMPACTION);
+    let work = root.join("work");
+    let dir = work.join("out/press");
+    let mut child = spawn(&work, &scene, &[]);
+    assert!(wait_for_rows(&mut child, &dir, 20));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let saved = std::fs::read(dir.join("checkpoint.bin")).unwrap();
+
+    let refused = |text: &str, needle: &str| {
+        std::fs::write(&scene, text).unwrap();
+        let out = run(&work, &scene, &["--resume"]);
+        assert_eq!(out.status.code(), Some(2), "{}", self::text(&out.stderr));
+        let stderr = self::text(&out.stderr);
+        assert!(stderr.contains(needle), "{needle:?} missing from {stderr}");
+    };
+    refused(
+        &COMPACTION.replace(
+            "kind = \"kelvin-voigt\"",
+            "kind = \"kelvin-voigt\"\n[law.kelvin_voigt]\nstiffness = 2e4",
+        ),
+        "another law: kelvin-voigt",
+    );
+    refused(
+        &COMPACTION.replace("series_interval = 4e-6", "series_interval = 8e-6"),
+        "the scene file changed",
+    );
+    // Another scene's checkpoint, copied into this scene's directory.
+    std::fs::create_dir_all(work.join("out/other")).unwrap();
+    std::fs::write(work.join("out/other/checkpoint.bin"), &saved).unwrap();
+    refused(
+        &COMPACTION.replace("name = \"press\"", "name = \"other\""),
+        "checkpoint of scene \"press\", not \"other\"",
+    );
+    // A torn or altered checkpoint.
+    let mut torn = saved.clone();
+    let last = torn.len() - 1;
+    torn[last] ^= 1;
+    std::fs::write(dir.join("checkpoint.bin"), &torn).unwrap();
+    refused(COMPACTION, "checksum does not match");
+    std::fs::write(dir.join("checkpoint.bin"), &saved[..saved.len() / 2]).unwrap();
+    refused(COMPACTION, "checksum does not match");
+    std::fs::write(
+        dir.join("checkpoint.bin"),
+        b"not a checkpoint at all, but long enough",
+    )
+    .unwrap();
+    refused(COMPACTION, "not a sinterdem checkpoint");
+    let mut other_version = saved.clone();
+    other_version[8] = 99;
+    std::fs::write(dir.join("checkpoint.bin"), &other_version).unwrap();
+    refused(COMPACTION, "format version 99");
+    // The intact one still resumes.
+    std::fs::write(dir.join("checkpoint.bin"), &saved).unwrap();
+    let out = run(&work, &scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
+
+#[test]
+fn a_live_runs_directory_is_refused_and_a_dead_runs_lock_taken_over() {
+    let root = scratch("lock");
+    let scene = scene_file(&root, SINTERING);
+    let work = root.join("work");
+    let dir = work.join("out/sinter");
+    let mut first = spawn(&work, &scene, &[]);
+    assert!(wait_for_rows(&mut first, &dir, 5));
+    for flags in [&[][..], &["--resume"], &["--overwrite"]] {
+        let second = run(&work, &scene, flags);
+        assert_eq!(
+            second.status.code(),
+            Some(2),
+            "{flags:?}: {}",
+            text(&second.stderr)
+        );
+        let stderr = text(&second.stderr);
+        let holder = format!("in use by another run (process {}", first.id());
+        assert!(stderr.contains(&holder), "{holder:?} missing from {stderr}");
+    }
+    // SIGKILL leaves the lock file behind, unlocked: the next run takes it over.
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(dir.join("run.lock").is_file());
+    let out = run(&work, &scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+}
