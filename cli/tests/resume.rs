@@ -154,6 +154,10 @@ fn killed_and_resumed_match(test: &str, scene_text: &str, name: &str, kill_rows:
     assert!(out.status.success(), "{}", text(&out.stderr));
     let bytes = assert_same_files(&reference.join("out").join(name), &dir);
     assert!(bytes > 10_000, "{bytes} bytes compared");
+    eprintln!(
+        "{test}: killed {kills} times (at {kill_rows:?} of {total} series lines), {} files, {bytes} bytes identical",
+        outputs(&dir).len()
+    );
 }
 
 #[test]
