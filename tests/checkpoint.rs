@@ -1,7 +1,10 @@
 //! `Solver::checkpoint` / `Solver::restore`: a run saved mid-way and restored goes on bit for
 //! bit as the run that did not stop, for every law, with walls, servos and a box servo.
 
+#![cfg(feature = "serde")]
+
 use sinterdem::ContactModel;
+use sinterdem::law::Law;
 use sinterdem::solver::Solver;
 use sinterdem::spec::{LawVisitor, Scene, SceneSpec};
 
@@ -19,6 +22,15 @@ struct Continue<'a> {
     scene: &'a Scene,
     before: usize,
     after: usize,
+}
+
+fn toml_round_trip<T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug>(
+    law: &T,
+) -> T {
+    let text = toml::to_string(law).unwrap();
+    let back: T = toml::from_str(&text).unwrap();
+    assert_eq!(&back, law, "{text}");
+    back
 }
 
 impl LawVisitor for Continue<'_> {
@@ -66,6 +78,21 @@ impl LawVisitor for Continue<'_> {
 #[track_caller]
 fn check(text: &str, before: usize, after: usize) {
     let s = scene(text);
+    // The law goes through serde as its parameters (here TOML) and comes back equal.
+    match s.law {
+        Law::KelvinVoigt(l) => {
+            toml_round_trip(&l);
+        }
+        Law::Maxwell(l) => {
+            toml_round_trip(&l);
+        }
+        Law::Sintering(l) => {
+            toml_round_trip(&l);
+        }
+        Law::Blend(l) => {
+            toml_round_trip(&l);
+        }
+    }
     let (straight, resumed, contacts) = s.law.visit(Continue {
         scene: &s,
         before,

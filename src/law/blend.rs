@@ -129,6 +129,18 @@ pub struct BlendState<SA, SB> {
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        try_from = "BlendParts<A, B>",
+        into = "BlendParts<A, B>",
+        bound(
+            serialize = "A: Clone + serde::Serialize, B: Clone + serde::Serialize",
+            deserialize = "A: ContactModel + serde::Deserialize<'de>, B: ContactModel + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct Blend<A, B> {
     first: A,
     second: B,
@@ -255,5 +267,35 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
     fn neck_radius(&self, kin: &Kinematics, state: &Self::State) -> f64 {
         let first = self.first.neck_radius(kin, &state.first);
         first.max(self.second.neck_radius(kin, &state.second))
+    }
+}
+
+/// A [`Blend`] as serde reads and writes it: its two laws and the ramp, validated on reading.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BlendParts<A, B> {
+    first: A,
+    second: B,
+    ramp: Ramp,
+}
+
+#[cfg(feature = "serde")]
+impl<A: ContactModel, B: ContactModel> TryFrom<BlendParts<A, B>> for Blend<A, B> {
+    type Error = ParameterError;
+
+    fn try_from(p: BlendParts<A, B>) -> Result<Self, ParameterError> {
+        Self::new(p.first, p.second, p.ramp)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<A, B> From<Blend<A, B>> for BlendParts<A, B> {
+    fn from(b: Blend<A, B>) -> Self {
+        Self {
+            first: b.first,
+            second: b.second,
+            ramp: b.ramp,
+        }
     }
 }

@@ -36,6 +36,11 @@ use crate::material::KelvinVoigtParams;
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "KelvinVoigtParams", into = "KelvinVoigtParams")
+)]
 pub struct KelvinVoigt {
     params: KelvinVoigtParams,
 }
@@ -97,5 +102,23 @@ impl ContactModel for KelvinVoigt {
             dissipation: damping * kin.normal_velocity,
             dissipated_work: 0.0,
         }
+    }
+}
+
+/// With serde a law reads and writes as its parameters, validated on reading (what it
+/// derives from them, and caches, is rebuilt by the same expressions).
+#[cfg(feature = "serde")]
+impl TryFrom<KelvinVoigtParams> for KelvinVoigt {
+    type Error = ParameterError;
+
+    fn try_from(params: KelvinVoigtParams) -> Result<Self, ParameterError> {
+        Self::new(params)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<KelvinVoigt> for KelvinVoigtParams {
+    fn from(law: KelvinVoigt) -> Self {
+        law.params
     }
 }

@@ -196,6 +196,11 @@ pub(crate) fn advance_branch(
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "MaxwellParams", into = "MaxwellParams")
+)]
 pub struct Maxwell {
     params: MaxwellParams,
 }
@@ -295,5 +300,23 @@ impl ContactModel for Maxwell {
             state,
             branch_force(&state, (0.0, 0.0), 0.0, k, c_e, p.viscosity / k),
         )
+    }
+}
+
+/// With serde a law reads and writes as its parameters, validated on reading (what it
+/// derives from them, and caches, is rebuilt by the same expressions).
+#[cfg(feature = "serde")]
+impl TryFrom<MaxwellParams> for Maxwell {
+    type Error = ParameterError;
+
+    fn try_from(params: MaxwellParams) -> Result<Self, ParameterError> {
+        Self::new(params)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<Maxwell> for MaxwellParams {
+    fn from(law: Maxwell) -> Self {
+        law.params
     }
 }

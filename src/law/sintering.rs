@@ -47,6 +47,11 @@ pub const GAS_CONSTANT: f64 = 8.314462618;
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "SinteringParams", into = "SinteringParams")
+)]
 pub struct Sintering {
     params: SinteringParams,
     /// `sin(psi/2)`.
@@ -274,5 +279,23 @@ impl ContactModel for Sintering {
 
     fn neck_radius(&self, kin: &Kinematics, _state: &MaxwellState) -> f64 {
         Sintering::neck_radius(self, kin)
+    }
+}
+
+/// With serde a law reads and writes as its parameters, validated on reading (what it
+/// derives from them, and caches, is rebuilt by the same expressions).
+#[cfg(feature = "serde")]
+impl TryFrom<SinteringParams> for Sintering {
+    type Error = ParameterError;
+
+    fn try_from(params: SinteringParams) -> Result<Self, ParameterError> {
+        Self::new(params)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<Sintering> for SinteringParams {
+    fn from(law: Sintering) -> Self {
+        law.params
     }
 }

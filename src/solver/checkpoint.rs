@@ -27,8 +27,10 @@ pub const CHECKPOINT_LAYOUT: u32 = 1;
 /// The law is not in it: its parameters are the caller's configuration, and what a law
 /// caches ([`ContactModel::prepare`]) is recomputed from the step before every evaluation,
 /// by the same expressions, so it comes back exactly. Only its
-/// [`name`](ContactModel::name) is recorded, and checked on restore. (A law of your own whose
-/// `prepare` keeps more than a cache of the step must be saved beside the checkpoint.)
+/// [`name`](ContactModel::name) is recorded, and checked on restore. The crate's laws are
+/// serde values themselves (as their parameters, validated on reading), for a code that saves
+/// the law beside the checkpoint. (A law of your own whose `prepare` keeps more than a cache
+/// of the step must be saved so too.)
 ///
 /// It is plain serde data: write it with any format that keeps every `f64` bit (a binary
 /// format such as bincode or postcard; JSON and TOML do not keep NaN payloads and cannot
