@@ -299,3 +299,24 @@ fn a_live_runs_directory_is_refused_and_a_dead_runs_lock_taken_over() {
     let out = run(&work, &scene, &["--resume"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
 }
+
+#[test]
+fn sigterm_checkpoints_and_exits_143() {
+    let root = scratch("sigterm");
+    let scene = scene_file(&root, COMPACTION);
+    let work = root.join("work");
+    let dir = work.join("out/press");
+    let mut child = spawn(&work, &scene, &[]);
+    assert!(wait_for_rows(&mut child, &dir, 30), "the run ended too soon");
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    assert!(dir.join("checkpoint.bin").is_file());
+    let out = run(&work, &scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // The header and the 101 rows of the whole run, none twice.
+    assert_eq!(rows(&dir), 102);
+}
