@@ -5,11 +5,15 @@
 //! Writes under `results/<scene name>/` (the directory is configurable): `series.csv` (one
 //! row per `series_interval` of simulated time, the columns of
 //! `sinterdem::solver::output::SeriesWriter`), `snapshot_NNNNN.vtu` every
-//! `snapshot_interval` plus `snapshots.pvd` (open it in ParaView for the time series), and
-//! `chart.svg` (the scene's key curve, chosen by `chart_x` / `chart_y`). Every key of a scene
-//! file is documented in `docs/scenes.md`. Exit status 2 on bad input (a missing file, an
-//! unknown key, a value out of range, a packing that cannot be generated; nothing is
-//! written), 1 when the run itself fails (what was written so far stays).
+//! `snapshot_interval` plus `snapshots.pvd` (open it in ParaView for the time series),
+//! `chart.svg` (the scene's key curve, chosen by `chart_x` / `chart_y`) and `checkpoint.bin`
+//! every `checkpoint_interval`, which `--resume` continues from, byte for byte as if the run
+//! had not stopped (`docs/reliability-restart.md`: the order of the writes that makes every
+//! kill point recoverable). Every key of a scene file is documented in `docs/scenes.md`. Exit
+//! status 2 on bad input (a missing file, an unknown key, a value out of range, a packing that
+//! cannot be generated, a directory held by a live run or by an earlier run's outputs, a
+//! checkpoint of another run), 1 when the run itself fails (what was written so far stays),
+//! 130 or 143 after SIGINT or SIGTERM (a checkpoint written).
 
 mod checkpoint;
 mod files;
