@@ -90,6 +90,27 @@ fn wait_for_rows(child: &mut Child, dir: &Path, n: usize) -> bool {
     true
 }
 
+/// What a kill leaves: whole rows only, and a PVD that lists only files that are there.
+#[track_caller]
+fn assert_whole(dir: &Path) {
+    let series = std::fs::read(dir.join("series.csv")).unwrap_or_default();
+    assert!(
+        series.is_empty() || series.ends_with(b"\n"),
+        "a torn row in series.csv"
+    );
+    let Ok(pvd) = std::fs::read_to_string(dir.join("snapshots.pvd")) else {
+        return;
+    };
+    assert!(pvd.ends_with("</VTKFile>\n"), "a torn PVD");
+    for entry in pvd.split("file=\"").skip(1) {
+        let file = &entry[..entry.find('"').unwrap()];
+        assert!(
+            dir.join(file).is_file(),
+            "the PVD lists {file}, which is not there"
+        );
+    }
+}
+
 /// Every file of the run (the lock, which holds a pid, aside), name and bytes.
 fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<_> = std::fs::read_dir(dir)
@@ -139,6 +160,7 @@ fn killed_and_resumed_match(test: &str, scene_text: &str, name: &str, kill_rows:
         }
         let status = child.wait().unwrap();
         assert!(status.code().is_none_or(|c| c == 0), "{status:?}");
+        assert_whole(&dir);
         // Killed before its first checkpoint, a run starts over.
         flags = if dir.join("checkpoint.bin").is_file() {
             &["--resume"]
