@@ -157,3 +157,22 @@ fn blend_across_its_ramp_continues_bit_for_bit() {
     );
     check(&text, 200, 200);
 }
+
+#[test]
+fn checkpoint_interval_defaults_to_a_twentieth_of_the_run_and_is_validated() {
+    let base = format!("{PACKING}[law]\nkind = \"kelvin-voigt\"\n[process]\nend_time = 2e-3\n[output]\n");
+    assert_eq!(scene(&base).checkpoint_interval, 1e-4);
+    assert_eq!(
+        scene(&format!("{base}checkpoint_interval = 0.0\n")).checkpoint_interval,
+        0.0
+    );
+    for bad in ["-1e-3", "nan", "inf"] {
+        let err = toml::from_str::<SceneSpec>(&format!("{base}checkpoint_interval = {bad}\n"))
+            .unwrap()
+            .build("checkpoint")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("checkpoint_interval"), "{err}");
+        assert!(err.contains(">= 0 s"), "{err}");
+    }
+}
