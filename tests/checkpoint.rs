@@ -176,3 +176,59 @@ fn checkpoint_interval_defaults_to_a_twentieth_of_the_run_and_is_validated() {
         assert!(err.contains(">= 0 s"), "{err}");
     }
 }
+
+/// Two touching spheres under a sintering law, a few steps in.
+fn sintering_pair() -> Solver<sinterdem::Sintering> {
+    use glam::DVec3;
+    use sinterdem::neighbour::Domain;
+    use sinterdem::solver::{Particles, SolverParams, TimeStep};
+    let r = 10e-6;
+    let x = vec![DVec3::ZERO, DVec3::new(2.0 * r - 1e-8, 0.0, 0.0)];
+    let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![r; 2], 5900.0, 1.0).unwrap();
+    let mut params = SolverParams::default();
+    params.time_step = TimeStep::Fixed(1e-9);
+    params.skin = 1e-6;
+    let law = sinterdem::Sintering::new(sinterdem::SinteringParams::default()).unwrap();
+    let mut solver = Solver::new(law, particles, Domain::unbounded(), Vec::new(), params).unwrap();
+    for _ in 0..5 {
+        solver.step().unwrap();
+    }
+    solver
+}
+
+#[test]
+fn a_checkpoint_of_another_law_or_layout_is_refused_naming_it() {
+    use sinterdem::solver::SolverError;
+    let saved = sintering_pair().checkpoint();
+    // Maxwell keeps the same state type as the sintering law: only the name tells them apart.
+    let maxwell = sinterdem::Maxwell::new(sinterdem::MaxwellParams {
+        stiffness: sinterdem::material::Stiffness::Constant(1e4),
+        viscosity: 1.0,
+        scheme: sinterdem::MaxwellScheme::Exponential,
+        elastic_damping: sinterdem::material::Damping::None,
+    })
+    .unwrap();
+    let err = Solver::restore(maxwell, saved.clone()).err().expect("refused");
+    assert!(
+        matches!(err, SolverError::Checkpoint { what: "law", .. }),
+        "{err}"
+    );
+    assert_eq!(
+        err.to_string(),
+        "the checkpoint does not fit: law is \"sintering\", expected \"maxwell\", the law given to restore"
+    );
+    let mut other = saved;
+    other.layout += 1;
+    let law = sinterdem::Sintering::new(sinterdem::SinteringParams::default()).unwrap();
+    let err = Solver::restore(law, other).err().expect("refused");
+    assert!(
+        matches!(
+            err,
+            SolverError::Checkpoint {
+                what: "checkpoint layout",
+                ..
+            }
+        ),
+        "{err}"
+    );
+}

@@ -3,7 +3,6 @@
 use super::{
     ContactStats, Energy, Particles, Solver, SolverError, SolverParams, Wall, index_by_id, parallel,
 };
-use crate::error::ParameterError;
 use crate::law::ContactModel;
 use crate::neighbour::{Domain, Pair, PairList, VerletList};
 use glam::DVec3;
@@ -108,7 +107,11 @@ impl<S> SolverCheckpoint<S> {
 }
 
 fn mismatch(what: &'static str, value: usize, expected: &'static str) -> SolverError {
-    ParameterError::new(what, value as f64, expected).into()
+    SolverError::Checkpoint {
+        what,
+        found: value.to_string(),
+        expected: expected.to_owned(),
+    }
 }
 
 impl<L: ContactModel> Solver<L> {
@@ -144,8 +147,9 @@ impl<L: ContactModel> Solver<L> {
     /// solver would have taken, bit for bit.
     ///
     /// # Errors
-    /// [`SolverError::Parameter`] naming what does not fit: another layout version, a law of
-    /// another name, arrays of inconsistent lengths, ids that are not `0..n` each once;
+    /// [`SolverError::Checkpoint`] naming what does not fit: another layout version, a law of
+    /// another name, arrays of inconsistent lengths; [`SolverError::Parameter`] for ids that
+    /// are not `0..n` each once;
     /// [`SolverError::Neighbour`] for a pair list that is not a valid sorted list of the
     /// particles.
     pub fn restore(law: L, checkpoint: SolverCheckpoint<L::State>) -> Result<Self, SolverError> {
@@ -158,12 +162,11 @@ impl<L: ContactModel> Solver<L> {
             ));
         }
         if c.law != law.name() {
-            return Err(ParameterError::new(
-                "checkpoint law",
-                f64::NAN,
-                "a checkpoint of a run with the same law (see SolverCheckpoint::law)",
-            )
-            .into());
+            return Err(SolverError::Checkpoint {
+                what: "law",
+                found: format!("{:?}", c.law),
+                expected: format!("{:?}, the law given to restore", law.name()),
+            });
         }
         let p = &c.particles;
         let n = p.len();

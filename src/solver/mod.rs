@@ -172,6 +172,16 @@ pub enum SolverError {
     /// The run blew up.
     #[error(transparent)]
     Unstable(#[from] Instability),
+    /// A checkpoint given to [`Solver::restore`] does not fit the law or this version.
+    #[error("the checkpoint does not fit: {what} is {found}, expected {expected}")]
+    Checkpoint {
+        /// What does not fit (for example "law" or "checkpoint layout").
+        what: &'static str,
+        /// What the checkpoint holds.
+        found: String,
+        /// What would fit.
+        expected: String,
+    },
 }
 
 /// The energy ledger of a run, in J.
