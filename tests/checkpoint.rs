@@ -208,7 +208,9 @@ fn a_checkpoint_of_another_law_or_layout_is_refused_naming_it() {
         elastic_damping: sinterdem::material::Damping::None,
     })
     .unwrap();
-    let err = Solver::restore(maxwell, saved.clone()).err().expect("refused");
+    let Err(err) = Solver::restore(maxwell, saved.clone()) else {
+        panic!("a checkpoint of another law was accepted");
+    };
     assert!(
         matches!(err, SolverError::Checkpoint { what: "law", .. }),
         "{err}"
@@ -220,7 +222,9 @@ fn a_checkpoint_of_another_law_or_layout_is_refused_naming_it() {
     let mut other = saved;
     other.layout += 1;
     let law = sinterdem::Sintering::new(sinterdem::SinteringParams::default()).unwrap();
-    let err = Solver::restore(law, other).err().expect("refused");
+    let Err(err) = Solver::restore(law, other) else {
+        panic!("a checkpoint of another layout was accepted");
+    };
     assert!(
         matches!(
             err,
