@@ -119,7 +119,9 @@ void PairSinterdem::build_law()
   size_t n = 0;
   status = sinterdem_law_state_size(law, &n);
   if (status != SINTERDEM_OK) law_error(law_source.c_str(), status);
-  size_history = static_cast<int>(n);
+  law_state = n;
+  // A law with a state keeps one more double per contact: its overlap at the last step.
+  size_history = n > 0 ? static_cast<int>(n) + 1 : 0;
   history = size_history > 0;
   beyond_contact = 0;
 }
@@ -180,7 +182,14 @@ void PairSinterdem::settings(int narg, char **arg)
   MPI_Bcast(&text[0], len, MPI_CHAR, 0, world);
   law_text = text;
   law_source = path;
+  int previous = fix_history ? size_history : -1;
   build_law();
+  if (previous >= 0 && previous != size_history)
+    error->all(FLERR,
+               "pair_style sinterdem: {} needs {} history doubles per contact, the running "
+               "law kept {}: a law with another state cannot replace it within a run (use "
+               "pair_style none first)",
+               path, size_history, previous);
 }
 
 void PairSinterdem::coeff(int narg, char **arg)
@@ -314,7 +323,7 @@ void PairSinterdem::compute(int eflag, int vflag)
   std::vector<double> scratch(size_history > 0 ? size_history : 1);
 
   sinterdem_force out;
-  const size_t state_len = size_history;
+  const size_t state_len = law_state;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -354,21 +363,29 @@ void PairSinterdem::compute(int eflag, int vflag)
       const double mj = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
       const double overlap = radsum - r;
 
+      double rate = -vnnr * rinv;
       double *state = nullptr;
       if (history) {
-        touch[jj] = 1;
         state = &states[size_history * jj];
+        // A contact that lasted the step: its approach rate is the change of its overlap, so
+        // a box that a barostat or fix deform rescales loads the rate-form laws too (the
+        // velocities LAMMPS keeps do not hold that affine motion). Under velocity Verlet the
+        // two are the same for particles that only move by their velocities.
+        if (touch[jj]) rate = (overlap - state[size_history - 1]) / update->dt;
         if (!advance) {
           for (int k = 0; k < size_history; k++) scratch[k] = state[k];
           state = scratch.data();
+        } else {
+          touch[jj] = 1;
         }
       }
-      int status = sinterdem_law_evaluate(law, overlap, -vnnr * rinv, radi, radj, mi, mj, state,
+      int status = sinterdem_law_evaluate(law, overlap, rate, radi, radj, mi, mj, state,
                                           state_len, &out);
       if (status != SINTERDEM_OK)
         error->one(FLERR, "pair_style sinterdem: atoms {} and {} (overlap {:.6g} m): {}",
                    atom->tag[i], atom->tag[j], overlap, sinterdem_last_error());
 
+      if (history) state[size_history - 1] = overlap;
       // LAMMPS's convention: the force on i is fpair * (x_i - x_j).
       const double fpair = out.total * rinv;
       f[i][0] += delx * fpair;
@@ -405,8 +422,10 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
   const double mj = (atom->mask[j] & freeze_group_bit) ? INFINITY : atom->rmass[j];
   const double overlap = radsum - r;
 
-  // The stored state is that after this step's compute(); a copy of it is evaluated, so the
-  // figures are those of the contact at the current positions, the state left untouched.
+  // The stored state is that after this step's compute(), whose rate went into it already:
+  // a copy is evaluated at the current positions with the particles' velocities, the state
+  // left untouched. The parts of a Maxwell branch are thus one step ahead, a relative
+  // difference of order dt/tau.
   std::vector<double> state(size_history > 0 ? size_history : 1, 0.0);
   if (history) {
     const int jnum = list->numneigh[i];
@@ -421,7 +440,7 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
   }
   sinterdem_force out;
   int status = sinterdem_law_evaluate(law, overlap, -vnnr / r, radius[i], radius[j], mi, mj,
-                                      state.data(), state.size(), &out);
+                                      state.data(), law_state, &out);
   if (status != SINTERDEM_OK)
     error->one(FLERR, "pair_style sinterdem: single(): {}", sinterdem_last_error());
   fforce = out.total / r;

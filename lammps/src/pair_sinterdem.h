@@ -50,7 +50,8 @@ class PairSinterdem : public Pair {
   std::string temp_variable;  // name of an equal-style variable for T, empty if none
   double temp_value;          // constant temperature from pair_style, NaN if none
   sinterdem_law *law;
-  int size_history;
+  int size_history;           // doubles per contact in the history: the law's state + 1
+  size_t law_state;           // the law's state doubles
   int history;
   int freeze_group_bit;
   int neighprev;
