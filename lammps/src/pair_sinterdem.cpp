@@ -120,8 +120,9 @@ void PairSinterdem::build_law()
   status = sinterdem_law_state_size(law, &n);
   if (status != SINTERDEM_OK) law_error(law_source.c_str(), status);
   law_state = n;
-  // A law with a state keeps one more double per contact: its overlap at the last step.
-  size_history = n > 0 ? static_cast<int>(n) + 1 : 0;
+  // A law with a state keeps two more doubles per contact: its overlap and its force at the
+  // last step.
+  size_history = n > 0 ? static_cast<int>(n) + 2 : 0;
   history = size_history > 0;
   beyond_contact = 0;
 }
@@ -287,13 +288,24 @@ double PairSinterdem::temperature_now()
   return temp_value;
 }
 
+double PairSinterdem::simulation_time()
+{
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
 void PairSinterdem::prepare_step()
 {
-  double time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  double time = simulation_time();
   int status = std::isnan(temp_value) && temp_variable.empty()
       ? sinterdem_law_prepare_scheduled(law, update->dt, time)
       : sinterdem_law_prepare(law, update->dt, time, temperature_now());
   if (status != SINTERDEM_OK) law_error("prepare", status);
+}
+
+void PairSinterdem::contact_error(int i, int j, double overlap)
+{
+  error->one(FLERR, "pair_style sinterdem: atoms {} and {} (overlap {:.6g} m): {}", atom->tag[i],
+             atom->tag[j], overlap, sinterdem_last_error());
 }
 
 void PairSinterdem::compute(int eflag, int vflag)
@@ -320,10 +332,9 @@ void PairSinterdem::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
   int **firsttouch = history ? fix_history->firstflag : nullptr;
   double **firststate = history ? fix_history->firstvalue : nullptr;
-  std::vector<double> scratch(size_history > 0 ? size_history : 1);
+  std::vector<double> scratch(law_state > 0 ? law_state : 1);
 
   sinterdem_force out;
-  const size_t state_len = law_state;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -363,31 +374,46 @@ void PairSinterdem::compute(int eflag, int vflag)
       const double mj = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
       const double overlap = radsum - r;
 
-      double rate = -vnnr * rinv;
-      double *state = nullptr;
-      if (history) {
-        state = &states[size_history * jj];
-        // A contact that lasted the step: its approach rate is the change of its overlap, so
-        // a box that a barostat or fix deform rescales loads the rate-form laws too (the
-        // velocities LAMMPS keeps do not hold that affine motion). Under velocity Verlet the
-        // two are the same for particles that only move by their velocities.
-        if (touch[jj]) rate = (overlap - state[size_history - 1]) / update->dt;
-        if (!advance) {
-          for (int k = 0; k < size_history; k++) scratch[k] = state[k];
-          state = scratch.data();
+      double total;
+      if (!history) {
+        int status = sinterdem_law_evaluate(law, overlap, -vnnr * rinv, radi, radj, mi, mj,
+                                            nullptr, 0, &out);
+        if (status != SINTERDEM_OK) contact_error(i, j, overlap);
+        total = out.total;
+      } else {
+        double *slot = &states[size_history * jj];
+        double &last_overlap = slot[law_state];
+        double &last_force = slot[law_state + 1];
+        if (!advance && touch[jj] && overlap == last_overlap) {
+          // Setup at the positions of the step the state holds: that step's force, so a run
+          // split in two (or continued from a restart file) is the same run.
+          total = last_force;
         } else {
-          touch[jj] = 1;
+          // A contact that lasted the step: its approach rate is the change of its overlap,
+          // so a box that a barostat or fix deform rescales loads the rate-form laws too (the
+          // velocities LAMMPS keeps do not hold that affine motion). Under velocity Verlet
+          // the two are the same for particles that move only by their velocities.
+          const double rate =
+              (advance && touch[jj]) ? (overlap - last_overlap) / update->dt : -vnnr * rinv;
+          double *state = slot;
+          if (!advance) {
+            for (size_t k = 0; k < law_state; k++) scratch[k] = slot[k];
+            state = scratch.data();
+          }
+          int status = sinterdem_law_evaluate(law, overlap, rate, radi, radj, mi, mj, state,
+                                              law_state, &out);
+          if (status != SINTERDEM_OK) contact_error(i, j, overlap);
+          total = out.total;
+          if (advance) {
+            touch[jj] = 1;
+            last_overlap = overlap;
+            last_force = total;
+          }
         }
       }
-      int status = sinterdem_law_evaluate(law, overlap, rate, radi, radj, mi, mj, state,
-                                          state_len, &out);
-      if (status != SINTERDEM_OK)
-        error->one(FLERR, "pair_style sinterdem: atoms {} and {} (overlap {:.6g} m): {}",
-                   atom->tag[i], atom->tag[j], overlap, sinterdem_last_error());
 
-      if (history) state[size_history - 1] = overlap;
       // LAMMPS's convention: the force on i is fpair * (x_i - x_j).
-      const double fpair = out.total * rinv;
+      const double fpair = total * rinv;
       f[i][0] += delx * fpair;
       f[i][1] += dely * fpair;
       f[i][2] += delz * fpair;
@@ -422,11 +448,12 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
   const double mj = (atom->mask[j] & freeze_group_bit) ? INFINITY : atom->rmass[j];
   const double overlap = radsum - r;
 
-  // The stored state is that after this step's compute(), whose rate went into it already:
-  // a copy is evaluated at the current positions with the particles' velocities, the state
-  // left untouched. The parts of a Maxwell branch are thus one step ahead, a relative
-  // difference of order dt/tau.
-  std::vector<double> state(size_history > 0 ? size_history : 1, 0.0);
+  // p1 is the force the last compute() applied (kept in the history with the state). The
+  // other parts come from a copy of the stored state (the state after that step) taken one
+  // step further at the particles' velocities, the stored state left untouched: for a Maxwell
+  // branch they are one step ahead of the force applied.
+  std::vector<double> state(law_state > 0 ? law_state : 1, 0.0);
+  double applied = NAN;
   if (history) {
     const int jnum = list->numneigh[i];
     int *jlist = list->firstneigh[i];
@@ -436,15 +463,18 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
       if (neighprev >= jnum) neighprev = 0;
       if ((jlist[neighprev] & NEIGHMASK) == j) break;
     }
-    for (int k = 0; k < size_history; k++) state[k] = states[size_history * neighprev + k];
+    const double *slot = &states[size_history * neighprev];
+    for (size_t k = 0; k < law_state; k++) state[k] = slot[k];
+    if (slot[law_state] == overlap) applied = slot[law_state + 1];
   }
   sinterdem_force out;
   int status = sinterdem_law_evaluate(law, overlap, -vnnr / r, radius[i], radius[j], mi, mj,
                                       state.data(), law_state, &out);
   if (status != SINTERDEM_OK)
     error->one(FLERR, "pair_style sinterdem: single(): {}", sinterdem_last_error());
-  fforce = out.total / r;
-  svector[S_FORCE] = out.total;
+  const double total = std::isnan(applied) ? out.total : applied;
+  fforce = total / r;
+  svector[S_FORCE] = total;
   svector[S_OVERLAP] = overlap;
   svector[S_NECK] = out.neck_radius;
   svector[S_VISCOUS] = out.viscous;
@@ -486,6 +516,10 @@ void PairSinterdem::write_restart_settings(FILE *fp)
   put(law_source);
   put(temp_variable);
   fwrite(&temp_value, sizeof(double), 1, fp);
+  // LAMMPS 2021 restart files do not keep the accumulated time (update->atime); the law's
+  // time (blend ramp, temperature table) must carry on, so it travels here.
+  double time = simulation_time();
+  fwrite(&time, sizeof(double), 1, fp);
 }
 
 void PairSinterdem::read_restart_settings(FILE *fp)
@@ -501,8 +535,16 @@ void PairSinterdem::read_restart_settings(FILE *fp)
   get(law_text);
   get(law_source);
   get(temp_variable);
-  if (comm->me == 0) utils::sfread(FLERR, &temp_value, sizeof(double), 1, fp, nullptr, error);
+  double time = 0.0;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &temp_value, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &time, sizeof(double), 1, fp, nullptr, error);
+  }
   MPI_Bcast(&temp_value, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&time, 1, MPI_DOUBLE, 0, world);
+  // The header of the file (read before the pair style) set the step: the time now matches it.
+  update->atime = time;
+  update->atimestep = update->ntimestep;
   law_source += " (from the restart file)";
   build_law();
 }

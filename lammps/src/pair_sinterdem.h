@@ -50,7 +50,7 @@ class PairSinterdem : public Pair {
   std::string temp_variable;  // name of an equal-style variable for T, empty if none
   double temp_value;          // constant temperature from pair_style, NaN if none
   sinterdem_law *law;
-  int size_history;           // doubles per contact in the history: the law's state + 1
+  int size_history;           // doubles per contact in the history: the law's state + 2
   size_t law_state;           // the law's state doubles
   int history;
   int freeze_group_bit;
@@ -62,8 +62,10 @@ class PairSinterdem : public Pair {
   void allocate();
   void build_law();
   void prepare_step();
+  double simulation_time();
   double temperature_now();
   [[noreturn]] void law_error(const char *what, int status);
+  void contact_error(int i, int j, double overlap);
 };
 
 }    // namespace LAMMPS_NS
