@@ -36,9 +36,8 @@ fi
 
 # 2. The headers of the very version Debian built liblammps from: the class layouts (Pair, Force,
 # FixNeighHistory) must match the library byte for byte.
-version=$(dpkg-query -W -f='${Version}' liblammps0 2>/dev/null || dpkg-query -W -f='${Version}' lammps)
-upstream=${version#*:}
-upstream=${upstream%-*}
+# The source version (a binary rebuild such as +b2 has the same sources).
+version=$(dpkg-query -W -f='${source:Version}' liblammps0)
 src=$build/lammps-src
 stamp=$src/.version
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$version" ]; then
@@ -64,7 +63,7 @@ EOF
   (cd "$dl" && apt-get source --download-only -qq "lammps=$version" >/dev/null 2>&1) ||
     { echo "build.sh: apt-get source lammps=$version failed" >&2; exit 2; }
   orig=$(ls "$dl"/lammps_*.orig.tar.* | head -n1)
-  tar -xf "$orig" -C "$src" --strip-components=1 --wildcards '*/src/*.h' '*/src/GRANULAR/*.h'
+  tar -xf "$orig" -C "$src" --strip-components=1 --wildcards '*/src/*.h'
   rm -rf "$dl"
   echo "$version" >"$stamp"
 fi
@@ -79,7 +78,7 @@ capi_inc=$root/capi/include
 # 4. Compile and link, only what is older than its inputs.
 CXX=${CXX:-mpicxx}
 CXXFLAGS=${CXXFLAGS:--O3}
-flags=(-std=c++17 -DLAMMPS_SMALLBIG -I"$here/src" -I"$capi_inc" -I"$src/src" -I"$src/src/GRANULAR")
+flags=(-std=c++17 -DLAMMPS_SMALLBIG -I"$here/src" -I"$capi_inc" -I"$src/src")
 newer() { # newer OUT IN...: true if OUT is missing or older than an IN
   local out=$1; shift
   [ -e "$out" ] || return 0

@@ -70,6 +70,85 @@ PY
 done
 
 # ---------------------------------------------------------------------------------------------
+# (b) Two spheres sintering: LAMMPS (dynamic, mass-scaled; in.sinter_pair) against the exact
+# neck growth from the same start (a0 = 0.2 R_s at t = 0), over a/R_s in [0.35, 0.9 a_eq/R_s]:
+# before that window the start from rest (the masses take up the creep rate) dominates.
+(cd "$root" && cargo build --release -q --example lammps_reference)
+reference=${CARGO_TARGET_DIR:-$root/target}/release/examples/lammps_reference
+for run in "1 on" "2 off"; do
+  read -r np newton <<<"$run"
+  out=$work/sinter_pair_$np.txt
+  (cd "$examples" && mpi "$np" "$lmp_sd" -in in.sinter_pair -var out "$out" -log none \
+    -screen none -var newton "$newton")
+  grep -v '^#' "$out" | awk '{print $2}' |
+    (cd "$examples" && "$reference" neck sinter_pair.toml 1e-5 2e-6 0) >"$work/exact.txt"
+  if python3 - "$out" "$work/exact.txt" <<'PY'
+import sys
+sim = [list(map(float, l.split())) for l in open(sys.argv[1]) if not l.startswith('#')]
+lines = open(sys.argv[2]).read().split('\n')
+a_eq, r_s, _ = map(float, lines[0].split())
+exact = [list(map(float, l.split())) for l in lines[1:] if l]
+worst, at, n = 0.0, 0.0, 0
+for (step, t, a, u, f), (t2, a_ref) in zip(sim, exact):
+    if 0.35 * r_s <= a_ref <= 0.9 * a_eq:
+        n += 1
+        e = abs(a / a_ref - 1)
+        if e > worst:
+            worst, at = e, a_ref / r_s
+print(f"  max |a/a_exact - 1| = {worst:.2e} at a/R_s = {at:.3f} over {n} samples")
+sys.exit(0 if n > 1000 and worst <= 1e-3 else 1)
+PY
+  then ok "(b) two spheres sintering, $np rank(s), newton $newton: within 1e-3 of the exact neck"
+  else bad "(b) two spheres sintering, $np rank(s), newton $newton: off the exact neck"; fi
+done
+
+# Restart: half the run, write_restart, read_restart (no law file, no pair_style), the other half:
+# the same end as the run in one piece, on 2 ranks (the contact crosses them).
+(cd "$examples" && mpi 2 "$lmp_sd" -in in.sinter_pair -var nsteps 2000 -var out "$work/whole.txt" \
+  -log none -screen none &&
+  mpi 2 "$lmp_sd" -in "$here/tests/in.restart_write" -var nsteps 1000 -var out "$work/first.txt" \
+    -var restart "$work/half.restart" -log none -screen none &&
+  mpi 2 "$lmp_sd" -in "$here/tests/in.restart_read" -var nsteps 1000 -var out "$work/second.txt" \
+    -var restart "$work/half.restart" -log none -screen none)
+if [ "$(tail -n1 "$work/whole.txt")" = "$(tail -n1 "$work/second.txt")" ]; then
+  ok "restart: $(tail -n1 "$work/second.txt" | cut -d' ' -f1-3) as in one run"
+else
+  bad "restart: $(tail -n1 "$work/second.txt") differs from $(tail -n1 "$work/whole.txt")"
+fi
+
+# ---------------------------------------------------------------------------------------------
+# (c) The 10k packing sintering freely (sinter_packing.toml, box at 0 Pa) in LAMMPS on 2 ranks
+# (fix press/berendsen, modulus 1e7 Pa, Pdamp 1/3000 s) and in the bundled solver (box servo,
+# gain 1e-4 1/(Pa s) = 1/(3 modulus Pdamp)), same data file, same step. Tolerance: at every row
+# the two relative densities differ by at most 1 % of the densification so far. Both are the
+# same model integrated by velocity Verlet; what differs is first order in dt: Berendsen reads
+# the pressure of the step it rescales after, the servo that of the step before; Berendsen
+# rescales by (1 - e dt)^(1/3) about the centre, the servo by 1 + e dt about a corner; the
+# rate of a lasting contact is the change of its overlap in LAMMPS, the velocity plus the
+# affine term in the solver. Measured: 0.22 % of the densification at most (at 250 steps,
+# where the start transient is), 0.07 % at 2000 steps; a law that missed the box's affine
+# motion or a controller off by a factor 2 is off by tens of percent.
+steps_c=${SINTERDEM_TEST_SINTER_STEPS:-2000}
+(cd "$examples" && mpi 2 "$lmp_sd" -in in.sinter_packing -var data "$work/packing_10k.data" \
+  -var nsteps "$steps_c" -var every 250 -var out "$work/density_lammps.txt" -log none -screen none)
+(cd "$examples" && "$reference" packing sinter_packing.toml "$work/packing_10k.data" 1e-6 \
+  "$steps_c" 250 1e-4 >"$work/density_solver.txt")
+if python3 - "$work/density_lammps.txt" "$work/density_solver.txt" <<'PY'
+import sys
+read = lambda p: {int(l.split()[0]): float(l.split()[2]) for l in open(p) if not l.startswith('#')}
+lmp, sol = read(sys.argv[1]), read(sys.argv[2])
+rho0 = sol[0]
+rows = [s for s in sorted(sol) if s > 0 and s in lmp]
+worst = max(abs(lmp[s] - sol[s]) / (sol[s] - rho0) for s in rows)
+end = rows[-1]
+print(f"  relative density {rho0:.6f} -> LAMMPS {lmp[end]:.8f}, solver {sol[end]:.8f} at step "
+      f"{end}; largest difference {worst * 100:.3f} % of the densification over {len(rows)} rows")
+sys.exit(0 if len(rows) >= 4 and sol[end] - rho0 > 1e-3 and worst <= 0.01 else 1)
+PY
+then ok "(c) packing sintering: LAMMPS (2 ranks) and the bundled solver agree within 1 % of the densification"
+else bad "(c) packing sintering: LAMMPS and the bundled solver disagree"; fi
+
+# ---------------------------------------------------------------------------------------------
 # (d) Bad law files and bad pair_style arguments: an ERROR: line naming key, value and range,
 # an orderly exit (status 1, not a signal).
 cat >"$work/negative_stiffness.toml" <<'EOF'

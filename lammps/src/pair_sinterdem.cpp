@@ -35,6 +35,24 @@ enum SingleExtra { S_FORCE, S_OVERLAP, S_NECK, S_VISCOUS, S_DRIVING, S_DAMPING, 
 
 const char *history_id_prefix = "NEIGH_HISTORY_SD";
 
+// The library's message on one line, so that LAMMPS's ERROR: line holds all of it: a TOML
+// parse error comes as a header, a source excerpt (lines of "N |" and "|") and the cause.
+std::string one_line(const std::string &message)
+{
+  std::string out;
+  std::istringstream lines(message);
+  std::string line;
+  while (std::getline(lines, line)) {
+    size_t start = line.find_first_not_of(" \t");
+    if (start == std::string::npos) continue;
+    size_t bar = line.find_first_not_of("0123456789 ", start);
+    if (bar != std::string::npos && line[bar] == '|') continue;
+    if (!out.empty()) out += ": ";
+    out += line.substr(start);
+  }
+  return out;
+}
+
 }    // namespace
 
 PairSinterdem::PairSinterdem(LAMMPS *lmp) : Pair(lmp)
@@ -99,7 +117,7 @@ void PairSinterdem::allocate()
 
 [[noreturn]] void PairSinterdem::law_error(const char *what, int status)
 {
-  error->all(FLERR, "pair_style sinterdem: {}: {} ({})", what, sinterdem_last_error(),
+  error->all(FLERR, "pair_style sinterdem: {}: {} ({})", what, one_line(sinterdem_last_error()),
              sinterdem_status_name(static_cast<sinterdem_status>(status)));
   throw 0;    // not reached: error->all() exits
 }
@@ -369,15 +387,19 @@ void PairSinterdem::compute(int eflag, int vflag)
       const double vnnr =
           (v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely + (v[i][2] - v[j][2]) * delz;
 
-      // A frozen partner does not move: its mass is infinite, the effective mass the other's.
-      const double mi = (mask[i] & freeze_group_bit) ? INFINITY : rmass[i];
-      const double mj = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
+      // A frozen sphere does not move: the law takes it as particle j of infinite mass (the
+      // effective mass is the other's); two frozen spheres do not interact.
+      const bool frozen_i = mask[i] & freeze_group_bit, frozen_j = mask[j] & freeze_group_bit;
+      if (frozen_i && frozen_j) continue;
+      const double m1 = frozen_i ? rmass[j] : rmass[i];
+      const double m2 = (frozen_i || frozen_j) ? INFINITY : rmass[j];
+      const double r1 = frozen_i ? radj : radi, r2 = frozen_i ? radi : radj;
       const double overlap = radsum - r;
 
       double total;
       if (!history) {
-        int status = sinterdem_law_evaluate(law, overlap, -vnnr * rinv, radi, radj, mi, mj,
-                                            nullptr, 0, &out);
+        int status = sinterdem_law_evaluate(law, overlap, -vnnr * rinv, r1, r2, m1, m2, nullptr,
+                                            0, &out);
         if (status != SINTERDEM_OK) contact_error(i, j, overlap);
         total = out.total;
       } else {
@@ -400,7 +422,7 @@ void PairSinterdem::compute(int eflag, int vflag)
             for (size_t k = 0; k < law_state; k++) scratch[k] = slot[k];
             state = scratch.data();
           }
-          int status = sinterdem_law_evaluate(law, overlap, rate, radi, radj, mi, mj, state,
+          int status = sinterdem_law_evaluate(law, overlap, rate, r1, r2, m1, m2, state,
                                               law_state, &out);
           if (status != SINTERDEM_OK) contact_error(i, j, overlap);
           total = out.total;
@@ -444,8 +466,12 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
   const double r = sqrt(rsq);
   const double vnnr =
       (v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely + (v[i][2] - v[j][2]) * delz;
-  const double mi = (atom->mask[i] & freeze_group_bit) ? INFINITY : atom->rmass[i];
-  const double mj = (atom->mask[j] & freeze_group_bit) ? INFINITY : atom->rmass[j];
+  const bool frozen_i = atom->mask[i] & freeze_group_bit;
+  const bool frozen_j = atom->mask[j] & freeze_group_bit;
+  if (frozen_i && frozen_j) return 0.0;
+  const double m1 = frozen_i ? atom->rmass[j] : atom->rmass[i];
+  const double m2 = (frozen_i || frozen_j) ? INFINITY : atom->rmass[j];
+  const double r1 = frozen_i ? radius[j] : radius[i], r2 = frozen_i ? radius[i] : radius[j];
   const double overlap = radsum - r;
 
   // p1 is the force the last compute() applied (kept in the history with the state). The
@@ -468,8 +494,8 @@ double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double 
     if (slot[law_state] == overlap) applied = slot[law_state + 1];
   }
   sinterdem_force out;
-  int status = sinterdem_law_evaluate(law, overlap, -vnnr / r, radius[i], radius[j], mi, mj,
-                                      state.data(), law_state, &out);
+  int status = sinterdem_law_evaluate(law, overlap, -vnnr / r, r1, r2, m1, m2, state.data(),
+                                      law_state, &out);
   if (status != SINTERDEM_OK)
     error->one(FLERR, "pair_style sinterdem: single(): {}", sinterdem_last_error());
   const double total = std::isnan(applied) ? out.total : applied;
