@@ -18,13 +18,13 @@
 //! An example rather than a `sinterdem` subcommand: it is a test's reference, not a tool.
 
 use serde::Deserialize;
-use sinterdem::{ContactModel, Kinematics};
 use sinterdem::integrate::Integrator;
 use sinterdem::neighbour::Domain;
 use sinterdem::pair::exact::ExactNeck;
 use sinterdem::schedule::{Schedule, ScheduleSpec, Sign};
 use sinterdem::solver::{BoxServo, Particles, Solver, SolverParams, TimeStep, read_lammps_data};
 use sinterdem::spec::{Law, LawSpec, LawVisitor};
+use sinterdem::{ContactModel, Kinematics};
 use std::io::BufRead;
 
 /// The law file: the `[law]` table and the optional `[process] temperature`.
@@ -70,9 +70,12 @@ fn neck(args: &[String]) -> Result<(), Error> {
     // Equal spheres: the law's own R_s, kappa and a_eq for this contact.
     let kin = Kinematics::new(0.0, 0.0, radius, radius, 1.0, 1.0);
     let r_s = sintering.sintering_radius(&kin);
-    let exact = ExactNeck::from_radii(&sintering, kin.effective_radius, r_s, 0.0, a0)?
-        .with_start_time(t0)?;
-    println!("{:.17e} {r_s:.17e} {:.17e}", exact.equilibrium_neck(), exact.kappa());
+    let exact = ExactNeck::from_radii(&sintering, kin.effective_radius, r_s, 0.0, a0)?.with_start_time(t0)?;
+    println!(
+        "{:.17e} {r_s:.17e} {:.17e}",
+        exact.equilibrium_neck(),
+        exact.kappa()
+    );
     for line in std::io::stdin().lock().lines() {
         let line = line?;
         if line.trim().is_empty() {
@@ -102,11 +105,7 @@ impl LawVisitor for PackingRun {
         for step in 1..=self.steps {
             solver.step()?;
             if step % self.every == 0 {
-                println!(
-                    "{step} {:.10e} {:.10e}",
-                    solver.time(),
-                    solver.relative_density()
-                );
+                println!("{step} {:.10e} {:.10e}", solver.time(), solver.relative_density());
             }
         }
         Ok(())
