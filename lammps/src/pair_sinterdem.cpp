@@ -320,24 +320,17 @@ void PairSinterdem::prepare_step()
   if (status != SINTERDEM_OK) law_error("prepare", status);
 }
 
-void PairSinterdem::contact_error(int i, int j, double overlap)
-{
-  error->one(FLERR, "pair_style sinterdem: atoms {} and {} (overlap {:.6g} m): {}", atom->tag[i],
-             atom->tag[j], overlap, sinterdem_last_error());
-}
-
 void PairSinterdem::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   prepare_step();
 
   // During setup the positions are those of the last step: the states already hold that
-  // step, so they are evaluated on a copy and not advanced twice.
+  // step, so they are not advanced twice.
   const bool advance = !update->setupflag;
 
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
   double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
@@ -350,10 +343,13 @@ void PairSinterdem::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
   int **firsttouch = history ? fix_history->firstflag : nullptr;
   double **firststate = history ? fix_history->firstvalue : nullptr;
-  std::vector<double> scratch(law_state > 0 ? law_state : 1);
 
-  sinterdem_force out;
-
+  // Pass 1 gathers the touching pairs into arrays, one batch call evaluates them all (the law
+  // dispatched once, no per-contact parts computed), pass 2 applies the forces.
+  size_t most = 0;
+  for (int ii = 0; ii < inum; ii++) most += numneigh[ilist[ii]];
+  batch.reserve(most, law_state);
+  size_t n = 0;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
@@ -375,78 +371,114 @@ void PairSinterdem::compute(int eflag, int vflag)
       if (rsq >= radsum * radsum) {
         if (history) {
           touch[jj] = 0;
-          double *s = &states[size_history * jj];
-          for (int k = 0; k < size_history; k++) s[k] = 0.0;
+          double *slot = &states[size_history * jj];
+          for (int k = 0; k < size_history; k++) slot[k] = 0.0;
         }
         continue;
       }
-
-      const double r = sqrt(rsq);
-      const double rinv = 1.0 / r;
-      // Approach rate du/dt = -(v_i - v_j).(x_i - x_j)/r.
-      const double vnnr =
-          (v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely + (v[i][2] - v[j][2]) * delz;
-
       // A frozen sphere does not move: the law takes it as particle j of infinite mass (the
       // effective mass is the other's); two frozen spheres do not interact.
       const bool frozen_i = mask[i] & freeze_group_bit, frozen_j = mask[j] & freeze_group_bit;
       if (frozen_i && frozen_j) continue;
-      const double m1 = frozen_i ? rmass[j] : rmass[i];
-      const double m2 = (frozen_i || frozen_j) ? INFINITY : rmass[j];
-      const double r1 = frozen_i ? radj : radi, r2 = frozen_i ? radi : radj;
+
+      const double r = sqrt(rsq);
+      const double rinv = 1.0 / r;
       const double overlap = radsum - r;
-
-      double total;
-      if (!history) {
-        int status = sinterdem_law_evaluate(law, overlap, -vnnr * rinv, r1, r2, m1, m2, nullptr,
-                                            0, &out);
-        if (status != SINTERDEM_OK) contact_error(i, j, overlap);
-        total = out.total;
+      double *slot = history ? &states[size_history * jj] : nullptr;
+      if (history && !advance && touch[jj] && overlap == slot[law_state]) {
+        // Setup at the positions of the step the state holds: that step's force, so a run
+        // split in two (or continued from a restart file) is the same run.
+        apply(i, j, slot[law_state + 1] * rinv, delx, dely, delz, nlocal, newton_pair);
+        continue;
+      }
+      // Approach rate du/dt = -(v_i - v_j).(x_i - x_j)/r; for a contact that lasted the step,
+      // the change of its overlap, so a box that a barostat or fix deform rescales loads the
+      // rate-form laws too (LAMMPS's velocities do not hold that affine motion). Under
+      // velocity Verlet the two are the same for particles that move only by their velocities.
+      double rate;
+      if (history && advance && touch[jj]) {
+        rate = (overlap - slot[law_state]) / update->dt;
       } else {
-        double *slot = &states[size_history * jj];
-        double &last_overlap = slot[law_state];
-        double &last_force = slot[law_state + 1];
-        if (!advance && touch[jj] && overlap == last_overlap) {
-          // Setup at the positions of the step the state holds: that step's force, so a run
-          // split in two (or continued from a restart file) is the same run.
-          total = last_force;
-        } else {
-          // A contact that lasted the step: its approach rate is the change of its overlap,
-          // so a box that a barostat or fix deform rescales loads the rate-form laws too (the
-          // velocities LAMMPS keeps do not hold that affine motion). Under velocity Verlet
-          // the two are the same for particles that move only by their velocities.
-          const double rate =
-              (advance && touch[jj]) ? (overlap - last_overlap) / update->dt : -vnnr * rinv;
-          double *state = slot;
-          if (!advance) {
-            for (size_t k = 0; k < law_state; k++) scratch[k] = slot[k];
-            state = scratch.data();
-          }
-          int status = sinterdem_law_evaluate(law, overlap, rate, r1, r2, m1, m2, state,
-                                              law_state, &out);
-          if (status != SINTERDEM_OK) contact_error(i, j, overlap);
-          total = out.total;
-          if (advance) {
-            touch[jj] = 1;
-            last_overlap = overlap;
-            last_force = total;
-          }
-        }
+        rate = -((v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely +
+                 (v[i][2] - v[j][2]) * delz) * rinv;
       }
-
-      // LAMMPS's convention: the force on i is fpair * (x_i - x_j).
-      const double fpair = total * rinv;
-      f[i][0] += delx * fpair;
-      f[i][1] += dely * fpair;
-      f[i][2] += delz * fpair;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= delx * fpair;
-        f[j][1] -= dely * fpair;
-        f[j][2] -= delz * fpair;
+      batch.i[n] = i;
+      batch.j[n] = j;
+      batch.delx[n] = delx;
+      batch.dely[n] = dely;
+      batch.delz[n] = delz;
+      batch.rinv[n] = rinv;
+      batch.overlap[n] = overlap;
+      batch.rate[n] = rate;
+      batch.radius_i[n] = frozen_i ? radj : radi;
+      batch.radius_j[n] = frozen_i ? radi : radj;
+      batch.mass_i[n] = frozen_i ? rmass[j] : rmass[i];
+      batch.mass_j[n] = (frozen_i || frozen_j) ? INFINITY : rmass[j];
+      if (history) {
+        batch.slot[n] = slot;
+        for (size_t k = 0; k < law_state; k++) batch.state[law_state * n + k] = slot[k];
       }
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, delx, dely, delz);
+      n++;
+      if (history && advance) touch[jj] = 1;
     }
   }
+
+  if (n > 0) {
+    int status = sinterdem_law_evaluate_batch(
+        law, n, batch.overlap.data(), batch.rate.data(), batch.radius_i.data(),
+        batch.radius_j.data(), batch.mass_i.data(), batch.mass_j.data(),
+        history ? batch.state.data() : nullptr, law_state, batch.force.data(), nullptr);
+    if (status != SINTERDEM_OK) {
+      // The message names the contact's index in the batch: give the atoms too.
+      std::string message = one_line(sinterdem_last_error());
+      size_t c = 0;
+      if (message.rfind("contact ", 0) == 0) c = std::strtoul(message.c_str() + 8, nullptr, 10);
+      if (c >= n) c = 0;
+      error->one(FLERR, "pair_style sinterdem: atoms {} and {} (overlap {:.6g} m): {}",
+                 atom->tag[batch.i[c]], atom->tag[batch.j[c]], batch.overlap[c], message);
+    }
+  }
+  for (size_t c = 0; c < n; c++) {
+    apply(batch.i[c], batch.j[c], batch.force[c] * batch.rinv[c], batch.delx[c], batch.dely[c],
+          batch.delz[c], nlocal, newton_pair);
+    if (history && advance) {
+      double *slot = batch.slot[c];
+      const double *state = &batch.state[law_state * c];
+      for (size_t k = 0; k < law_state; k++) slot[k] = state[k];
+      slot[law_state] = batch.overlap[c];
+      slot[law_state + 1] = batch.force[c];
+    }
+  }
+}
+
+// LAMMPS's convention: the force on i is fpair (x_i - x_j).
+inline void PairSinterdem::apply(int i, int j, double fpair, double delx, double dely,
+                                 double delz, int nlocal, int newton_pair)
+{
+  double **f = atom->f;
+  f[i][0] += delx * fpair;
+  f[i][1] += dely * fpair;
+  f[i][2] += delz * fpair;
+  if (newton_pair || j < nlocal) {
+    f[j][0] -= delx * fpair;
+    f[j][1] -= dely * fpair;
+    f[j][2] -= delz * fpair;
+  }
+  if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, delx, dely, delz);
+}
+
+// Grows the arrays to hold `most` contacts (they never shrink: after the first steps a step
+// allocates nothing).
+void PairSinterdem::Batch::reserve(size_t most, size_t state_len)
+{
+  if (i.size() >= most && state.size() >= most * state_len) return;
+  most += most / 4;
+  for (auto *a : {&i, &j}) a->resize(most);
+  for (auto *a : {&delx, &dely, &delz, &rinv, &overlap, &rate, &radius_i, &radius_j, &mass_i,
+                  &mass_j, &force})
+    a->resize(most);
+  state.resize(most * state_len);
+  slot.resize(most);
 }
 
 double PairSinterdem::single(int i, int j, int /*itype*/, int /*jtype*/, double rsq,

@@ -20,6 +20,7 @@ PairStyle(sinterdem,PairSinterdem);
 #include "pair.h"
 
 #include <string>
+#include <vector>
 
 struct sinterdem_law;
 
@@ -65,7 +66,18 @@ class PairSinterdem : public Pair {
   double simulation_time();
   double temperature_now();
   [[noreturn]] void law_error(const char *what, int status);
-  void contact_error(int i, int j, double overlap);
+  void apply(int i, int j, double fpair, double delx, double dely, double delz, int nlocal,
+             int newton_pair);
+
+  // The touching pairs of one compute(), as the C ABI's batch call takes them (kept between
+  // steps: after the first steps nothing is allocated).
+  struct Batch {
+    std::vector<int> i, j;
+    std::vector<double> delx, dely, delz, rinv, overlap, rate, radius_i, radius_j, mass_i, mass_j,
+        force, state;
+    std::vector<double *> slot;
+    void reserve(size_t most, size_t state_len);
+  } batch;
 };
 
 }    // namespace LAMMPS_NS
