@@ -68,6 +68,7 @@ PairSinterdem::PairSinterdem(LAMMPS *lmp) : Pair(lmp)
   law = nullptr;
   temp_value = std::numeric_limits<double>::quiet_NaN();
   size_history = 0;
+  law_state = 0;
   history = 0;
   freeze_group_bit = 0;
   neighprev = 0;
@@ -609,5 +610,7 @@ void PairSinterdem::read_restart_settings(FILE *fp)
 
 double PairSinterdem::memory_usage()
 {
-  return static_cast<double>(sizeof(double)) * S_COUNT;
+  // The batch arrays: 2 ints, 11 doubles and a pointer per contact, plus the states.
+  const double per_contact = 2 * sizeof(int) + 11 * sizeof(double) + sizeof(double *);
+  return per_contact * batch.i.size() + sizeof(double) * (batch.state.size() + S_COUNT);
 }
