@@ -12,12 +12,14 @@
 //! valid for the documented number of elements (and not overlap an output). The tests call
 //! them the way C does.
 
+#![warn(missing_docs)]
+
 mod handle;
 mod law_file;
 mod state;
 mod status;
 
-pub use handle::{Batch, Contact, DEFAULT_TEMPERATURE, Force, Handle};
+pub use handle::{Batch, Contact, DEFAULT_TEMPERATURE, Force, Handle, Sink};
 pub use law_file::LawText;
 pub use state::StateDoubles;
 pub use status::{Failure, Status};
@@ -99,9 +101,22 @@ fn check_pointer<T>(p: *const T, function: &str, name: &str) -> Result<(), Failu
     Ok(())
 }
 
-/// Boxes `handle` into `*out`.
-fn hand_out(handle: Handle, out: &mut *mut Handle) {
-    *out = Box::into_raw(Box::new(handle));
+/// `*out` = a boxed `make()`, or NULL when `make` fails.
+///
+/// # Safety
+/// `out` is NULL or valid for a write.
+unsafe fn hand_out(
+    function: &str,
+    out: *mut *mut Handle,
+    make: impl FnOnce() -> Result<Handle, Failure>,
+) -> Status {
+    guard(function, || {
+        // SAFETY: the caller's contract.
+        let out = unsafe { deref_mut(out, function, "out") }?;
+        *out = ptr::null_mut();
+        *out = Box::into_raw(Box::new(make()?));
+        Ok(())
+    })
 }
 
 /// `SINTERDEM_ABI_VERSION` of the library.
@@ -134,15 +149,13 @@ pub extern "C" fn sinterdem_status_name(status: c_int) -> *const c_char {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_new(text: *const c_char, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_new";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let text = unsafe { utf8(text, F, "toml_text") }?;
-        hand_out(Handle::new(LawText::parse(text)?), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        hand_out(F, out, || {
+            let text = utf8(text, F, "toml_text")?;
+            Ok(Handle::new(LawText::parse(text)?))
+        })
+    }
 }
 
 /// The UTF-8 string at `p`.
@@ -166,19 +179,17 @@ unsafe fn utf8<'a>(p: *const c_char, function: &str, name: &str) -> Result<&'a s
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_from_file(path: *const c_char, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_from_file";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let path = unsafe { utf8(path, F, "path") }?;
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Failure::new(Status::Io, format!("{path}: cannot read it: {e}")))?;
-        let text =
-            LawText::parse(&text).map_err(|f| Failure::new(f.status, format!("{path}: {}", f.message)))?;
-        hand_out(Handle::new(text), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        hand_out(F, out, || {
+            let path = utf8(path, F, "path")?;
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::new(Status::Io, format!("{path}: cannot read it: {e}")))?;
+            let text = LawText::parse(&text)
+                .map_err(|f| Failure::new(f.status, format!("{path}: {}", f.message)))?;
+            Ok(Handle::new(text))
+        })
+    }
 }
 
 /// A copy of `law`, prepared as it is, into `*out` (NULL on failure).
@@ -188,15 +199,8 @@ pub unsafe extern "C" fn sinterdem_law_from_file(path: *const c_char, out: *mut 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_clone(law: *const Handle, out: *mut *mut Handle) -> Status {
     const F: &str = "sinterdem_law_clone";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let out = unsafe { deref_mut(out, F, "out") }?;
-        *out = ptr::null_mut();
-        // SAFETY: the caller's contract.
-        let law = unsafe { deref(law, F, "law") }?;
-        hand_out(law.clone(), out);
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe { hand_out(F, out, || Ok(deref(law, F, "law")?.clone())) }
 }
 
 /// Frees a law; NULL is a no-op.
@@ -230,11 +234,24 @@ pub unsafe extern "C" fn sinterdem_law_kind(law: *const Handle) -> *const c_char
 /// `law` is NULL or a live law; `out` is NULL or valid for a write.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_state_size(law: *const Handle, out: *mut usize) -> Status {
-    const F: &str = "sinterdem_law_state_size";
-    guard(F, || {
+    // SAFETY: the caller's contract.
+    unsafe { query("sinterdem_law_state_size", law, out, |law| Ok(law.state_size())) }
+}
+
+/// `*out = value(law)`, after checking both pointers.
+///
+/// # Safety
+/// `law` is NULL or a live law; `out` is NULL or valid for a write.
+unsafe fn query<T>(
+    function: &str,
+    law: *const Handle,
+    out: *mut T,
+    value: impl FnOnce(&Handle) -> Result<T, Failure>,
+) -> Status {
+    guard(function, || {
         // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = law.state_size();
+        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, "out")?) };
+        *out = value(law)?;
         Ok(())
     })
 }
@@ -245,13 +262,12 @@ pub unsafe extern "C" fn sinterdem_law_state_size(law: *const Handle, out: *mut 
 /// `law` is NULL or a live law; `out` is NULL or valid for a write.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sinterdem_law_has_temperature(law: *const Handle, out: *mut c_int) -> Status {
-    const F: &str = "sinterdem_law_has_temperature";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = c_int::from(law.has_temperature());
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        query("sinterdem_law_has_temperature", law, out, |law| {
+            Ok(c_int::from(law.has_temperature()))
+        })
+    }
 }
 
 /// The law file's temperature at `time` (or 293.15 K) into `*out`.
@@ -264,13 +280,12 @@ pub unsafe extern "C" fn sinterdem_law_temperature_at(
     time: f64,
     out: *mut f64,
 ) -> Status {
-    const F: &str = "sinterdem_law_temperature_at";
-    guard(F, || {
-        // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, F, "law")?, deref_mut(out, F, "out")?) };
-        *out = law.temperature_at(time)?;
-        Ok(())
-    })
+    // SAFETY: the caller's contract.
+    unsafe {
+        query("sinterdem_law_temperature_at", law, out, |law| {
+            law.temperature_at(time)
+        })
+    }
 }
 
 /// Prepares `law` for a step of `dt` s at `time` s and `temperature` K.
@@ -359,32 +374,71 @@ pub unsafe extern "C" fn sinterdem_law_evaluate(
             law,
             state,
             state_len,
-            out,
-            |law, state| law.evaluate(&contact, state),
+            (out, "out"),
+            |law, state, out| law.evaluate(&contact, state, out),
         )
     }
 }
 
-/// The part the single-contact calls share: checks `law`, `out` and the state pointer, then
-/// `*out = op(law, state)`.
+/// [`sinterdem_law_evaluate`] writing the total force only (N) into `*force`: the cheapest
+/// call for a host's pair loop.
+///
+/// # Safety
+/// As [`sinterdem_law_evaluate`], `force` for `out`.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments, reason = "the C signature")]
+pub unsafe extern "C" fn sinterdem_law_evaluate_force(
+    law: *const Handle,
+    overlap: f64,
+    normal_velocity: f64,
+    radius_i: f64,
+    radius_j: f64,
+    mass_i: f64,
+    mass_j: f64,
+    state: *mut f64,
+    state_len: usize,
+    force: *mut f64,
+) -> Status {
+    let contact = Contact {
+        overlap,
+        normal_velocity,
+        radius_i,
+        radius_j,
+        mass_i,
+        mass_j,
+    };
+    // SAFETY: the caller's contract.
+    unsafe {
+        one_contact(
+            "sinterdem_law_evaluate_force",
+            law,
+            state,
+            state_len,
+            (force, "force"),
+            |law, state, out| law.evaluate(&contact, state, out),
+        )
+    }
+}
+
+/// The part the single-contact calls share: checks `law`, the output pointer `out` (called
+/// `name` in the header) and the state pointer, then runs `op(law, state, out)`.
 ///
 /// # Safety
 /// As [`sinterdem_law_evaluate`].
-unsafe fn one_contact(
+unsafe fn one_contact<T>(
     function: &str,
     law: *const Handle,
     state: *mut f64,
     state_len: usize,
-    out: *mut Force,
-    op: impl FnOnce(&Handle, &mut [f64]) -> Result<Force, Failure>,
+    (out, name): (*mut T, &str),
+    op: impl FnOnce(&Handle, &mut [f64], &mut T) -> Result<(), Failure>,
 ) -> Status {
     guard(function, || {
         // SAFETY: the caller's contract.
-        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, "out")?) };
+        let (law, out) = unsafe { (deref(law, function, "law")?, deref_mut(out, function, name)?) };
         // SAFETY: the caller's contract.
         let state = unsafe { state_of(law, state, state_len, function) }?;
-        *out = op(law, state)?;
-        Ok(())
+        op(law, state, out)
     })
 }
 
@@ -491,8 +545,8 @@ pub unsafe extern "C" fn sinterdem_law_activate(
             law,
             state,
             state_len,
-            out,
-            |law, state| law.activate(&contact, force, state),
+            (out, "out"),
+            |law, state, out| law.activate(&contact, force, state, out),
         )
     }
 }
