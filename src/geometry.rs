@@ -51,6 +51,20 @@ impl Kinematics {
         }
     }
 
+    /// True when every field is finite. The laws treat a NaN overlap as no contact (zero
+    /// force), so a caller that can produce non-finite kinematics (a blown-up position or
+    /// velocity) checks this and reports it rather than apply that zero force; the bundled
+    /// solver and two-particle models do.
+    #[must_use]
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.overlap.is_finite()
+            && self.normal_velocity.is_finite()
+            && self.effective_radius.is_finite()
+            && self.effective_mass.is_finite()
+            && self.min_radius.is_finite()
+    }
+
     /// True while the particles touch (`u > 0`).
     #[must_use]
     #[inline]

@@ -154,11 +154,15 @@ impl core::fmt::Display for Symptom {
 
 /// A run that blew up: which contact, which law, when, with what step, and a step that would
 /// have been stable.
+///
+/// Its message suggests `stable_dt` only when that is finite and smaller than the step that
+/// failed: otherwise a smaller step is not known to help, and the message says to look at the
+/// inputs instead (a wall driven through a sphere, spheres placed inside one another).
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error(
-    "{} ({law}) went unstable at t = {time:.6e} s with dt = {dt:.6e} s ({symptom}); \
-     a stable time step for it is {stable_dt:.6e} s",
-    self.which()
+    "{} ({law}) went unstable at t = {time:.6e} s with dt = {dt:.6e} s ({symptom}); {}",
+    self.which(),
+    self.hint()
 )]
 pub struct Instability {
     /// Index of the contact in the caller's contact list (0 for a particle pair; the index in
@@ -180,6 +184,25 @@ pub struct Instability {
 }
 
 impl Instability {
+    /// The step to suggest: `stable_dt` if it is finite, positive and below the failed `dt`.
+    #[must_use]
+    pub fn suggested_step(&self) -> Option<f64> {
+        (self.stable_dt.is_finite() && self.stable_dt > 0.0 && self.stable_dt < self.dt)
+            .then_some(self.stable_dt)
+    }
+
+    fn hint(&self) -> String {
+        match self.suggested_step() {
+            Some(dt) => format!("a stable time step for it is {dt:.6e} s"),
+            None => format!(
+                "the step was within the contact's stable limit ({:.6e} s), so a smaller step is not \
+                 known to help: check the inputs (spheres placed inside one another, a wall driven \
+                 through a sphere, a load or speed too large for the stiffness)",
+                self.stable_dt
+            ),
+        }
+    }
+
     /// "contact 12" or "the contact of particle 7 with wall 2".
     fn which(&self) -> String {
         match self.wall {

@@ -449,7 +449,18 @@ fn defaults_are_the_library_defaults() {
     assert_eq!(n.integrator, solver.integrator.name());
     let scene = toml::from_str::<SceneSpec>(&scene_text("[law]\nkind = \"sintering\"\n")).unwrap();
     let scene = scene.build("defaults").unwrap();
-    assert_eq!(scene.solver_params().time_step, solver.time_step);
+    // The library's automatic step, its `max` bounded by the run and its output intervals.
+    let cap = [scene.end_time, scene.series_interval, scene.snapshot_interval]
+        .into_iter()
+        .fold(n.max_time_step, f64::min);
+    assert!(cap < n.max_time_step);
+    assert_eq!(
+        scene.solver_params().time_step,
+        TimeStep::Auto {
+            safety: n.safety_factor,
+            max: cap
+        }
+    );
     assert_eq!(
         scene.law,
         Law::Sintering(SinteringTable::default().build().unwrap())

@@ -13,6 +13,7 @@ mod failure;
 mod input;
 mod packing;
 mod pair;
+mod paths;
 mod precision;
 mod progress;
 mod scene;

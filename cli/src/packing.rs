@@ -4,8 +4,9 @@
 //!
 //! Prints one line with the fields of the LAMMPS run's summary:
 //! `sinterdem N=... steps=... threads=... loop_s=... particle_steps_per_s=... ke_end=...
-//! contacts_per_particle_end=...`. Exit status 2 on a bad option, 1 when the data file or the
-//! run fails.
+//! contacts_per_particle_end=...`. Exit status 2 on a bad option or data file (one that cannot
+//! be read, malformed, or whose spheres cannot start a run), 1 when the run fails (a blow-up,
+//! a non-finite kinetic energy at the end).
 
 use crate::failure::{Failure, input};
 use anyhow::Context as _;
@@ -13,16 +14,19 @@ use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
-use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, read_lammps_data};
+use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, read_lammps_data_file};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// `%.Ne` as C and Python print it: at least two exponent digits, with a sign.
+/// `%.Ne` as C and Python print it: at least two exponent digits, with a sign (`inf`, `nan`
+/// as C prints them).
 fn sci(x: f64, digits: usize) -> String {
     let s = format!("{x:.digits$e}");
-    let (mantissa, exponent) = s.split_once('e').expect("exponent");
-    let e: i32 = exponent.parse().expect("integer exponent");
+    let Some((mantissa, exponent)) = s.split_once('e') else {
+        return s;
+    };
+    let e: i32 = exponent.parse().unwrap_or(0);
     format!("{mantissa}e{}{:02}", if e < 0 { '-' } else { '+' }, e.abs())
 }
 
@@ -64,18 +68,25 @@ pub fn main(args: &Args) -> Result<(), Failure> {
         .build()
         .with_context(|| format!("cannot start {} threads", args.threads))
         .map_err(input)?;
-    let line = pool.install(|| run(args))?;
+    let line = pool.install(|| run(args))??;
     println!("{line}");
     Ok(())
 }
 
-fn run(args: &Args) -> anyhow::Result<String> {
+/// The run: `Err` for bad input (exit status 2), `Ok(Err)` for a run that failed (1).
+fn run(args: &Args) -> Result<Result<String, Failure>, Failure> {
     let path = args.data.display();
-    let file = std::fs::File::open(&args.data).with_context(|| format!("cannot open {path}"))?;
-    let data =
-        read_lammps_data(std::io::BufReader::new(file)).with_context(|| format!("cannot read {path}"))?;
+    let data = read_lammps_data_file(&args.data).map_err(input)?;
     let n = data.position.len();
-    let particles = Particles::with_masses(data.position, data.velocity, data.radius, data.mass)?;
+    let domain = Domain::periodic_box(data.lo, data.hi)
+        .with_context(|| format!("{path}: the box"))
+        .map_err(input)?;
+    // Image flags unwrap the positions out of the box; wrapping them back is what the solver
+    // did itself before it refused positions outside a periodic box (the same bits).
+    let position = data.position.iter().map(|x| domain.wrap(*x)).collect();
+    let particles = Particles::with_masses(position, data.velocity, data.radius, data.mass)
+        .with_context(|| format!("{path}: the atoms"))
+        .map_err(input)?;
     let law = KelvinVoigt::new(KelvinVoigtParams {
         stiffness: Stiffness::Constant(1.0e4),
         damping: Damping::PerUnitMass(2.0e4),
@@ -86,19 +97,32 @@ fn run(args: &Args) -> anyhow::Result<String> {
     params.time_step = TimeStep::Fixed(1.0e-6);
     params.skin = 2.0e-4;
     params.temperature = Schedule::temperature(293.0)?;
-    let domain = Domain::periodic_box(data.lo, data.hi)?;
-    let mut solver = Solver::new(law, particles, domain, Vec::new(), params)?;
+    let mut solver = Solver::new(law, particles, domain, Vec::new(), params)
+        .with_context(|| format!("{path}: the packing cannot start a run"))
+        .map_err(input)?;
     let start = Instant::now();
     for _ in 0..args.steps {
-        solver.step()?;
+        if let Err(e) = solver.step() {
+            return Ok(Err(anyhow::Error::new(e)
+                .context(format!("the run failed after {} steps", solver.steps()))
+                .into()));
+        }
     }
     let loop_s = start.elapsed().as_secs_f64();
-    Ok(format!(
+    let kinetic = solver.energy().kinetic;
+    if !kinetic.is_finite() {
+        return Ok(Err(anyhow::anyhow!(
+            "the kinetic energy after {} steps is {kinetic}: the data file's velocities or the run overflowed",
+            args.steps
+        )
+        .into()));
+    }
+    Ok(Ok(format!(
         "sinterdem N={n} steps={} threads={} loop_s={loop_s:.3} particle_steps_per_s={} ke_end={} contacts_per_particle_end={:.4}",
         args.steps,
         args.threads,
         sci(n as f64 * args.steps as f64 / loop_s, 4),
-        sci(solver.energy().kinetic, 8),
+        sci(kinetic, 8),
         solver.coordination(),
-    ))
+    )))
 }

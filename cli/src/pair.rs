@@ -10,6 +10,7 @@
 use crate::chart;
 use crate::failure::{Failure, input};
 use crate::input::read_toml;
+use crate::paths;
 use crate::progress::Progress;
 use anyhow::{Context as _, anyhow};
 use sinterdem::pair::exact::ExactNeck;
@@ -41,24 +42,15 @@ fn parse_model(name: &str) -> Result<Model, String> {
     Model::from_name(name).ok_or_else(|| format!("expected \"dynamic\" or \"quasi-static\", not {name:?}"))
 }
 
-/// Whether `a` and `b` name one existing file.
-fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
-}
-
 /// Runs the study: bad input (exit status 2) before anything is written, then the run, the
 /// outputs and the summary.
 pub fn main(args: &Args) -> Result<(), Failure> {
-    if let Some(config) = &args.config {
-        for (option, path) in [("--out", &args.out), ("--chart", &args.chart)] {
-            if same_file(path, config) {
-                return Err(input(anyhow!(
-                    "{option} {} is the configuration file itself: it would be overwritten",
-                    path.display()
-                )));
-            }
-        }
-    }
+    let inputs: Vec<(&str, &Path)> = args
+        .config
+        .iter()
+        .map(|c| ("configuration", c.as_path()))
+        .collect();
+    paths::check_outputs(&inputs, &[("--out", &args.out), ("--chart", &args.chart)]).map_err(input)?;
     let cfg = load(args.config.as_deref()).map_err(input)?;
     let model = args.model.unwrap_or(cfg.model());
     let (_, sintering, _) = cfg.laws();
@@ -210,25 +202,33 @@ fn check_dynamic_cost(cfg: &PairStudy) -> Result<(), String> {
 /// the sintering law alone (after the blend).
 struct Reference {
     exact: Option<(ExactNeck, f64)>,
+    /// Why there is none, for the summary.
+    why_not: &'static str,
 }
 
 impl Reference {
     fn new(cfg: &PairStudy, sintering: &Sintering, rows: &[Sample]) -> Self {
+        let none = |why_not| Self { exact: None, why_not };
         let Some(load) = cfg.constant_load() else {
-            return Self { exact: None };
+            return none("the load or the law is outside the exact solution");
         };
         // The exact solution is that of the sintering law alone: start it where the blend has
         // ended, from the model's overlap there.
         let t0 = cfg.sintering_start() + cfg.transition_time();
         let Some(start) = rows.iter().rev().find(|s| s.time <= t0).or(rows.first()) else {
-            return Self { exact: None };
+            return none("no rows");
         };
+        // Started on the last row, it would only be compared with itself (a deviation of +0).
+        if rows.last().is_none_or(|last| last.time <= start.time) {
+            return none("the run ends before the sintering law acts alone");
+        }
         let kin = cfg.setup().kinematics(start.overlap, 0.0, [1.0, 1.0]);
         let exact = ExactNeck::new(sintering, &kin, load)
             .and_then(|e| e.with_start_time(start.time))
             .ok();
         Self {
             exact: exact.map(|e| (e, start.time)),
+            why_not: "the exact solution does not apply to this start",
         }
     }
 
@@ -242,11 +242,6 @@ impl Reference {
 }
 
 fn write_outputs(args: &Args, cfg: &PairStudy, rows: &[Sample], reference: &Reference) -> anyhow::Result<()> {
-    for path in [&args.out, &args.chart] {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        }
-    }
     let mut csv = String::from(
         "time,overlap,viscous_displacement,neck_radius,force_total,force_maxwell,force_driving,force_damping,\
          force_elastic,viscosity,temperature,external_force,dissipated,kinetic_energy,reference_neck_radius\n",
@@ -274,7 +269,7 @@ fn write_outputs(args: &Args, cfg: &PairStudy, rows: &[Sample], reference: &Refe
             s.kinetic_energy,
         ));
     }
-    std::fs::write(&args.out, csv).with_context(|| format!("cannot write {}", args.out.display()))?;
+    paths::write_atomic(&args.out, csv.as_bytes())?;
 
     let r = cfg.radius_for_ratio();
     let sim: Vec<(f64, f64)> = rows
@@ -337,8 +332,7 @@ fn write_outputs(args: &Args, cfg: &PairStudy, rows: &[Sample], reference: &Refe
             chart::COLORS[0],
         )],
     };
-    std::fs::write(&args.chart, chart::render(&[neck, shrinkage]))
-        .with_context(|| format!("cannot write {}", args.chart.display()))
+    paths::write_atomic(&args.chart, chart::render(&[neck, shrinkage]).as_bytes())
 }
 
 fn print_summary(
@@ -375,9 +369,7 @@ fn print_summary(
             a / r,
             last.neck_radius / a - 1.0
         ),
-        None => {
-            println!("  exact a/R       not applicable (the load or the law is outside the exact solution)")
-        }
+        None => println!("  exact a/R       not applicable ({})", reference.why_not),
     }
     if model == Model::Dynamic {
         println!(

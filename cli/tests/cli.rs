@@ -253,7 +253,7 @@ fn packing_prints_the_summary_line() {
         "--steps",
         "1",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert_contains(&text(&out.stderr), &["absent.data"]);
 }
 

@@ -4,6 +4,7 @@
 use core::f64::consts::PI;
 use glam::DVec3;
 use std::io::BufRead;
+use std::path::Path;
 use thiserror::Error;
 
 /// A packing read from a LAMMPS data file, atoms in the order of their ids.
@@ -25,9 +26,13 @@ pub struct LammpsData {
 
 /// What is wrong with a data file, and on which line.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("LAMMPS data line {line}: {message}")]
+#[error("{}LAMMPS data line {line}: {message}", self.file.as_deref().map(|f| format!("{f}: ")).unwrap_or_default())]
 pub struct DataError {
-    /// 1-based line number (0 for the file as a whole).
+    /// The file, when read by [`read_lammps_data_file`].
+    pub file: Option<String>,
+    /// 1-based line number: the line at fault, or for something missing the line where it
+    /// was needed (the last line when the whole file lacks it; 0 only for an empty file or
+    /// one that cannot be opened).
     pub line: usize,
     /// What was expected.
     pub message: String,
@@ -35,9 +40,23 @@ pub struct DataError {
 
 fn err(line: usize, message: impl Into<String>) -> DataError {
     DataError {
+        file: None,
         line,
         message: message.into(),
     }
+}
+
+/// [`read_lammps_data`] on the file at `path`; every error names the file and the line.
+///
+/// # Errors
+/// As [`read_lammps_data`], or the file cannot be opened (line 0).
+pub fn read_lammps_data_file(path: &Path) -> Result<LammpsData, DataError> {
+    let named = |mut e: DataError| {
+        e.file = Some(path.display().to_string());
+        e
+    };
+    let file = std::fs::File::open(path).map_err(|e| named(err(0, format!("cannot open: {e}"))))?;
+    read_lammps_data(std::io::BufReader::new(file)).map_err(named)
 }
 
 fn numbers(line: usize, text: &str, n: usize) -> Result<Vec<f64>, DataError> {
@@ -50,9 +69,9 @@ fn numbers(line: usize, text: &str, n: usize) -> Result<Vec<f64>, DataError> {
     }
     words[..n]
         .iter()
-        .map(|w| {
-            w.parse::<f64>()
-                .map_err(|_| err(line, format!("{w:?} is not a number")))
+        .map(|w| match w.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(err(line, format!("{w:?} is not a finite number"))),
         })
         .collect()
 }
@@ -63,7 +82,9 @@ fn numbers(line: usize, text: &str, n: usize) -> Result<Vec<f64>, DataError> {
 ///
 /// # Errors
 /// A [`DataError`] naming the line: a missing header count or box, a malformed or duplicate
-/// atom line, an id out of range, a non-positive diameter or density, or a read failure.
+/// atom line, an id out of range, a non-positive diameter or density, a non-finite number, a
+/// header promising more than [`MAX_PARTICLES`](super::MAX_PARTICLES) atoms (refused before
+/// anything is allocated, with the memory it would take), or a read failure.
 ///
 /// ```
 /// let text = "test\n\n2 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # sphere\n\n\
@@ -86,8 +107,10 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
     let mut section = Section::Header;
     let (mut position, mut velocity, mut radius, mut mass) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut seen: Vec<bool> = Vec::new();
+    let (mut count_line, mut atoms_line, mut last_line) = (0, 0, 0);
     for (index, line) in reader.lines().enumerate() {
         let n = index + 1;
+        last_line = n;
         let line = line.map_err(|e| err(n, format!("cannot read: {e}")))?;
         if n == 1 {
             continue; // the title line
@@ -105,6 +128,21 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
             };
             if section != Section::Other {
                 let total = count.ok_or_else(|| err(n, "section before the 'N atoms' header line"))?;
+                if lo.iter().chain(&hi).any(|v| !v.is_finite()) {
+                    return Err(err(
+                        n,
+                        "section before the 'xlo xhi', 'ylo yhi' and 'zlo zhi' box lines",
+                    ));
+                }
+                if section == Section::Atoms {
+                    if atoms_line > 0 {
+                        return Err(err(
+                            n,
+                            format!("a second Atoms section (the first on line {atoms_line})"),
+                        ));
+                    }
+                    atoms_line = n;
+                }
                 if position.is_empty() {
                     position = vec![DVec3::ZERO; total];
                     velocity = vec![DVec3::ZERO; total];
@@ -119,14 +157,29 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
             Section::Header => {
                 if text.ends_with(" atoms") {
                     let c = text.split_whitespace().next().unwrap_or("");
-                    count = Some(
-                        c.parse()
-                            .map_err(|_| err(n, format!("{c:?} is not an atom count")))?,
-                    );
+                    let total: usize = c
+                        .parse()
+                        .map_err(|_| err(n, format!("{c:?} is not an atom count")))?;
+                    if total == 0 || total > super::MAX_PARTICLES {
+                        return Err(err(
+                            n,
+                            format!(
+                                "{total} atoms: expected 1 to {} (this header would need about {:.1e} bytes, {} per particle)",
+                                super::MAX_PARTICLES,
+                                total as f64 * super::BYTES_PER_PARTICLE as f64,
+                                super::BYTES_PER_PARTICLE
+                            ),
+                        ));
+                    }
+                    count = Some(total);
+                    count_line = n;
                 } else {
                     for (axis, tag) in ["xlo xhi", "ylo yhi", "zlo zhi"].iter().enumerate() {
                         if text.ends_with(tag) {
                             let v = numbers(n, text, 2)?;
+                            if v[0] >= v[1] {
+                                return Err(err(n, format!("{tag}: {} is not below {}", v[0], v[1])));
+                            }
                             (lo[axis], hi[axis]) = (v[0], v[1]);
                         }
                     }
@@ -152,6 +205,9 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
                 let words: Vec<&str> = text.split_whitespace().collect();
                 if words.len() >= 10 {
                     let image = numbers(n, &words[7..10].join(" "), 3)?;
+                    if image.iter().any(|i| i.fract() != 0.0) {
+                        return Err(err(n, "image flags must be whole numbers"));
+                    }
                     for axis in 0..3 {
                         x[axis] += image[axis] * (hi[axis] - lo[axis]);
                     }
@@ -177,16 +233,28 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
             Section::Other => {}
         }
     }
-    let total = count.ok_or_else(|| err(0, "no 'N atoms' header line"))?;
+    let total = count.ok_or_else(|| err(last_line, "end of file without an 'N atoms' header line"))?;
     if lo.iter().chain(&hi).any(|v| !v.is_finite()) {
-        return Err(err(0, "missing 'xlo xhi', 'ylo yhi' or 'zlo zhi' box line"));
+        return Err(err(
+            last_line,
+            "end of file without the 'xlo xhi', 'ylo yhi' and 'zlo zhi' box lines",
+        ));
+    }
+    if atoms_line == 0 {
+        return Err(err(last_line, "end of file without an Atoms section"));
     }
     if let Some(missing) = seen.iter().position(|s| !s) {
-        return Err(err(0, format!("atom id {} has no Atoms line", missing + 1)));
+        return Err(err(
+            atoms_line,
+            format!(
+                "the Atoms section has no line for atom id {} (of {total})",
+                missing + 1
+            ),
+        ));
     }
     if seen.len() != total {
         return Err(err(
-            0,
+            count_line,
             format!(
                 "header says {total} atoms, found an Atoms section for {}",
                 seen.len()

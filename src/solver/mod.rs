@@ -33,7 +33,7 @@ mod parallel;
 mod particles;
 mod walls;
 
-pub use lammps_data::{DataError, LammpsData, read_lammps_data};
+pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
 pub use walls::{Wall, WallMotion};
 
@@ -46,6 +46,17 @@ use crate::schedule::{Schedule, ScheduleSpec};
 use crate::stability::{Instability, Symptom, contact_critical_step};
 use glam::DVec3;
 use thiserror::Error;
+
+/// Estimated memory of one particle in a run, bytes: its arrays, its share of the pair list
+/// (and of the previous list kept for the state carry-over), the per-pair forces and states
+/// (about 490 bytes measured for the packing benchmark, `docs/performance.md`; doubled for
+/// the larger states of the sintering laws).
+pub const BYTES_PER_PARTICLE: usize = 1024;
+
+/// Most particles a scene's packing or a data-file header may ask for: about 20 GB at
+/// [`BYTES_PER_PARTICLE`]. Larger counts are refused up front with the estimate rather than
+/// left to fail in an allocation.
+pub const MAX_PARTICLES: usize = 20_000_000;
 
 /// Pairs per work unit of the force loop; fixed, so sums do not depend on the thread count.
 pub const CHUNK: usize = 4096;
@@ -165,6 +176,55 @@ pub enum SolverError {
     /// The run blew up.
     #[error(transparent)]
     Unstable(#[from] Instability),
+    /// Two input spheres sit inside one another (coincident centres, or an overlap beyond the
+    /// smaller radius): a placement mistake, not something a smaller step can fix.
+    #[error(
+        "particles {i} and {j} overlap by {overlap:.6e} m, more than the smaller radius {min_radius:.6e} m \
+         (centres {distance:.6e} m apart): place them at most one radius into each other"
+    )]
+    Overlapping {
+        /// The first particle, by its index in the order given to [`Solver::new`].
+        i: u32,
+        /// The second particle, likewise.
+        j: u32,
+        /// Their overlap, m.
+        overlap: f64,
+        /// The smaller of their radii, m.
+        min_radius: f64,
+        /// Their centre distance, m (0 for coincident centres).
+        distance: f64,
+    },
+    /// A particle outside the periodic box on a periodic axis (it would be moved silently).
+    #[error(
+        "particle {particle}: coordinate {axis} = {value:e} m is outside the periodic box [{lo:e}, {hi:e}] m"
+    )]
+    OutsideBox {
+        /// The particle, by its index in the order given.
+        particle: u32,
+        /// The axis, 0 (x), 1 (y) or 2 (z).
+        axis: usize,
+        /// Its coordinate, m.
+        value: f64,
+        /// The box's lower bound on that axis, m.
+        lo: f64,
+        /// The box's upper bound, m.
+        hi: f64,
+    },
+    /// A sphere wider than the periodic box: it would touch its own image.
+    #[error(
+        "particle {particle}: diameter {diameter:e} m is not smaller than the periodic box length {length:e} m \
+         on axis {axis}: it would touch its own image"
+    )]
+    LargerThanBox {
+        /// The particle, by its index in the order given.
+        particle: u32,
+        /// The axis.
+        axis: usize,
+        /// Its diameter, m.
+        diameter: f64,
+        /// The box length on that axis, m.
+        length: f64,
+    },
 }
 
 /// The energy ledger of a run, in J.
@@ -256,6 +316,12 @@ pub struct Solver<L: ContactModel> {
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
+    /// The automatic step from the contacts alone (`safety` times their critical step, at
+    /// most `max`); `dt` is it or the free-flight bound, whichever is smaller.
+    contact_dt: f64,
+    /// Largest distance a particle may travel in one automatic step, m
+    /// ([`FREE_FLIGHT_FRACTION`] of the skin or of the smallest radius).
+    free_flight: f64,
     steps: u64,
     /// Strain rate of the box servo in the current step, 1/s (0 without one).
     strain_rate: f64,
@@ -340,8 +406,10 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 min_radius: ra.min(rb),
             };
             let f = self.law.evaluate(&kin, state, self.step);
-            if !(f.total.is_finite() && kin.overlap <= kin.min_radius) {
-                let symptom = if f.total.is_finite() {
+            // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
+            // here because a law given a NaN velocity may well return a finite force.
+            if !(f.total.is_finite() && kin.overlap <= kin.min_radius && kin.normal_velocity.is_finite()) {
+                let symptom = if f.total.is_finite() && kin.is_finite() {
                     Symptom::Overlap
                 } else {
                     Symptom::NonFinite
@@ -426,8 +494,10 @@ impl<L: ContactModel> Solver<L> {
                 .into());
             }
         }
+        check_placement(&particles, &domain)?;
         let list = VerletList::new(params.skin)?;
         let n = particles.len();
+        let free_flight = FREE_FLIGHT_FRACTION * particles.radius.iter().fold(params.skin, |m, r| m.min(*r));
         let mut solver = Self {
             law,
             wall_states: vec![vec![L::State::default(); n]; walls.len()],
@@ -441,6 +511,8 @@ impl<L: ContactModel> Solver<L> {
             pair_force: Vec::new(),
             time: 0.0,
             dt,
+            contact_dt: dt,
+            free_flight,
             steps: 0,
             strain_rate: 0.0,
             stats: ContactStats::EMPTY,
@@ -472,6 +544,7 @@ impl<L: ContactModel> Solver<L> {
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
         solver.rebuild()?;
+        solver.check_overlaps()?;
         solver.evaluate_forces(dt)?;
         solver.update_time_step();
         Ok(solver)
@@ -806,8 +879,11 @@ impl<L: ContactModel> Solver<L> {
                     continue;
                 }
                 let f = self.law.evaluate(&geo.kinematics, state, &step);
-                if !f.total.is_finite() || geo.kinematics.overlap > p.radius[q] {
-                    let symptom = if f.total.is_finite() {
+                if !(f.total.is_finite()
+                    && geo.kinematics.overlap <= p.radius[q]
+                    && geo.kinematics.normal_velocity.is_finite())
+                {
+                    let symptom = if f.total.is_finite() && geo.kinematics.is_finite() {
                         Symptom::Overlap
                     } else {
                         Symptom::NonFinite
@@ -886,9 +962,83 @@ impl<L: ContactModel> Solver<L> {
         if let TimeStep::Auto { safety, max } = self.params.time_step {
             let c = self.stats.critical_step;
             if c.is_finite() {
-                self.dt = (safety * c).min(max);
+                self.contact_dt = (safety * c).min(max);
+            }
+            self.dt = self.contact_dt.min(self.free_flight_step());
+        }
+    }
+
+    /// The longest step in which no particle (and no wall) travels more than `free_flight`
+    /// m, from the largest speed `v` and acceleration `a` now: the root of
+    /// `v dt + a dt^2 / 2 = L`, written `2 L / (v + sqrt(v^2 + 2 a L))` so that it stays exact
+    /// for `a = 0` (infinite when nothing moves or accelerates).
+    fn free_flight_step(&self) -> f64 {
+        let p = &self.particles;
+        let (mut v2, mut a2) = (0.0f64, 0.0f64);
+        for ((v, f), w) in p.velocity.iter().zip(&p.force).zip(&p.inv_mass) {
+            v2 = v2.max(v.length_squared());
+            a2 = a2.max(f.length_squared() * w * w);
+        }
+        for w in &self.walls {
+            v2 = v2.max(w.velocity().length_squared());
+        }
+        let (v, a, l) = (v2.sqrt(), a2.sqrt(), self.free_flight);
+        let step = 2.0 * l / (v + (v2 + 2.0 * a * l).sqrt());
+        // NaN (a non-finite velocity) leaves the step to the contacts, which report it.
+        if step.is_nan() { f64::INFINITY } else { step }
+    }
+
+    /// Refuses input spheres inside one another: an overlap beyond the smaller radius is what
+    /// the force loop reports as a blow-up, but at the start it is a placement mistake.
+    fn check_overlaps(&self) -> Result<(), SolverError> {
+        let p = &self.particles;
+        for pair in self.list.pairs().iter() {
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
+            let (ra, rb) = (p.radius[a], p.radius[b]);
+            let distance = d.length();
+            let overlap = ra + rb - distance;
+            if overlap > ra.min(rb) {
+                let (i, j) = (p.id[a].min(p.id[b]), p.id[a].max(p.id[b]));
+                return Err(SolverError::Overlapping {
+                    i,
+                    j,
+                    overlap,
+                    min_radius: ra.min(rb),
+                    distance,
+                });
             }
         }
+        Ok(())
+    }
+
+    /// Advances by one step, shortened if it would pass `t_stop` (s) so that the run ends on
+    /// it; the step after that is the one the solver would have taken anyway. Returns the
+    /// step taken, s (0, with nothing done, if `t_stop` is not after the current time).
+    ///
+    /// A runner that loops `while solver.time() < end { solver.step_until(end)?; }` stops
+    /// exactly at `end` instead of up to one step past it.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn step_until(&mut self, t_stop: f64) -> Result<f64, SolverError> {
+        let left = t_stop - self.time;
+        if !(left > 0.0) {
+            return Ok(0.0);
+        }
+        if left >= self.dt {
+            let dt = self.dt;
+            self.step()?;
+            return Ok(dt);
+        }
+        let planned = self.dt;
+        self.dt = left;
+        let result = self.step();
+        self.time = t_stop;
+        if matches!(self.params.time_step, TimeStep::Fixed(_)) {
+            self.dt = planned;
+        }
+        result.map(|()| left)
     }
 
     /// Advances the system by one step.
@@ -932,6 +1082,41 @@ impl<L: ContactModel> Solver<L> {
         self.update_time_step();
         Ok(())
     }
+}
+
+/// Fraction of the skin (or of the smallest radius, if smaller) a particle may travel in one
+/// automatic step: a quarter, so that the neighbour list (rebuilt at half the skin) never
+/// misses a contact and no overlap jumps by more than a quarter radius in a step.
+pub const FREE_FLIGHT_FRACTION: f64 = 0.25;
+
+/// Refuses, before anything is wrapped, particles outside the box on a periodic axis and
+/// spheres at least as wide as the box.
+fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
+    let (lo, hi) = (domain.lo(), domain.hi());
+    for axis in (0..3).filter(|&a| domain.periodic()[a]) {
+        let length = hi[axis] - lo[axis];
+        for (k, (x, r)) in p.position.iter().zip(&p.radius).enumerate() {
+            let particle = p.id.get(k).copied().unwrap_or(k as u32);
+            if !(x[axis] >= lo[axis] && x[axis] <= hi[axis]) {
+                return Err(SolverError::OutsideBox {
+                    particle,
+                    axis,
+                    value: x[axis],
+                    lo: lo[axis],
+                    hi: hi[axis],
+                });
+            }
+            if 2.0 * r >= length {
+                return Err(SolverError::LargerThanBox {
+                    particle,
+                    axis,
+                    diameter: 2.0 * r,
+                    length,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The critical step of a contact probed from a fresh state (the failed state is unusable).

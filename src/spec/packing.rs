@@ -104,6 +104,19 @@ impl PackingTable {
                 }
             }
         };
+        if self.count > crate::solver::MAX_PARTICLES {
+            return Err(SpecError::out_of_range(
+                t,
+                "count",
+                self.count,
+                format!(
+                    "at most {} spheres: this count would need about {:.1e} bytes of memory ({} per sphere)",
+                    crate::solver::MAX_PARTICLES,
+                    self.count as f64 * crate::solver::BYTES_PER_PARTICLE as f64,
+                    crate::solver::BYTES_PER_PARTICLE
+                ),
+            ));
+        }
         let d = PackingSpec::default();
         let spec = PackingSpec {
             count: self.count,

@@ -336,6 +336,17 @@ impl SceneSpec {
             )?,
             None => end_time / 10.0,
         };
+        check_counts(end_time, n.time_step, series_interval, snapshot_interval)?;
+        // The automatic step never spans more than one output interval or the whole run, with
+        // contacts or without (the solver bounds it further by the contacts and free flight).
+        let time_step = match time_step {
+            TimeStep::Auto { safety, max } => {
+                let outputs = [end_time, series_interval, snapshot_interval];
+                let cap = outputs.iter().filter(|v| **v > 0.0).fold(max, |m, v| m.min(*v));
+                TimeStep::Auto { safety, max: cap }
+            }
+            fixed => fixed,
+        };
         let chart = ChartSpec {
             x: o.chart_x.clone().unwrap_or_else(|| "time".into()),
             y: o.chart_y
@@ -367,6 +378,55 @@ impl SceneSpec {
         check_chart(&scene.chart, &scene.columns())?;
         Ok(scene)
     }
+}
+
+/// Most steps a scene with a fixed `time_step` may ask for (`end_time / time_step`).
+pub const MAX_STEPS: f64 = 1.0e9;
+/// Most rows `series_interval` may ask for (`end_time / series_interval`).
+pub const MAX_SERIES_ROWS: f64 = 1.0e6;
+/// Most snapshot files `snapshot_interval` may ask for (`end_time / snapshot_interval`).
+pub const MAX_SNAPSHOTS: f64 = 1.0e4;
+
+/// Refuses up front a run whose fixed step, series or snapshots would exceed [`MAX_STEPS`],
+/// [`MAX_SERIES_ROWS`] or [`MAX_SNAPSHOTS`], with the figure.
+fn check_counts(end_time: f64, time_step: f64, series: f64, snapshot: f64) -> Result<(), SpecError> {
+    let over = |table: &str, key: &str, value: f64, what: &str, limit: f64| {
+        let count = end_time / value;
+        if count > limit {
+            return Err(SpecError::out_of_range(
+                table,
+                key,
+                value,
+                format!(
+                    "a value >= {:.3e} s: end_time / {key} = {count:.3e} {what}, at most {limit:.0e} allowed",
+                    end_time / limit
+                ),
+            ));
+        }
+        Ok(())
+    };
+    if time_step > 0.0 {
+        if time_step > end_time {
+            return Err(SpecError::out_of_range(
+                "numerics",
+                "time_step",
+                time_step,
+                format!("a value <= end_time = {end_time} s: one step would overshoot the run"),
+            ));
+        }
+        over("numerics", "time_step", time_step, "steps", MAX_STEPS)?;
+    }
+    over("output", "series_interval", series, "rows", MAX_SERIES_ROWS)?;
+    if snapshot > 0.0 {
+        over(
+            "output",
+            "snapshot_interval",
+            snapshot,
+            "snapshot files",
+            MAX_SNAPSHOTS,
+        )?;
+    }
+    Ok(())
 }
 
 /// The chart's columns are columns of the series.

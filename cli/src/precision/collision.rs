@@ -295,7 +295,10 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
         });
     }
     let rows = vec![chart::render(&panels[..2]), chart::render(&panels[2..])];
-    std::fs::write(options.out.join("collision.svg"), measure::stack(&rows))?;
+    crate::paths::write_atomic(
+        &options.out.join("collision.svg"),
+        measure::stack(&rows).as_bytes(),
+    )?;
 
     let mut cost = Vec::new();
     for (clipped, label) in [(false, "unclipped"), (true, "clipped (no tension)")] {
@@ -317,6 +320,9 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
         });
     }
     let rows = vec![chart::render(&cost[..2]), chart::render(&cost[2..])];
-    std::fs::write(options.out.join("collision_cost.svg"), measure::stack(&rows))?;
+    crate::paths::write_atomic(
+        &options.out.join("collision_cost.svg"),
+        measure::stack(&rows).as_bytes(),
+    )?;
     Ok(())
 }

@@ -150,6 +150,9 @@ pub fn stability_map(options: &Options) -> anyhow::Result<()> {
         rows.push(chart::render(&panels));
     }
     csv.write(&options.out.join("stability_map.csv"))?;
-    std::fs::write(options.out.join("stability_map.svg"), measure::stack(&rows))?;
+    crate::paths::write_atomic(
+        &options.out.join("stability_map.svg"),
+        measure::stack(&rows).as_bytes(),
+    )?;
     Ok(())
 }

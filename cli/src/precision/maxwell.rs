@@ -131,6 +131,9 @@ pub fn maxwell_study(options: &Options) -> anyhow::Result<()> {
         });
     }
     csv.write(&options.out.join("maxwell.csv"))?;
-    std::fs::write(options.out.join("maxwell.svg"), chart::render(&panels))?;
+    crate::paths::write_atomic(
+        &options.out.join("maxwell.svg"),
+        chart::render(&panels).as_bytes(),
+    )?;
     Ok(())
 }

@@ -32,8 +32,8 @@ impl Csv {
     pub fn row(&mut self, cells: &[String]) {
         let _ = writeln!(self.text, "{}", cells.join(","));
     }
-    pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, &self.text)
+    pub fn write(&self, path: &Path) -> anyhow::Result<()> {
+        crate::paths::write_atomic(path, self.text.as_bytes())
     }
 }
 

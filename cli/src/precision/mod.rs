@@ -68,17 +68,56 @@ pub use Options as Args;
 
 /// Runs the studies asked for, one after the other.
 pub fn main(options: &Options) -> Result<(), Failure> {
+    type Run = fn(&Options) -> anyhow::Result<()>;
+    let studies: [(Study, &str, Run, &[&str]); 4] = [
+        (
+            Study::Collision,
+            "collision",
+            collision::collision_study,
+            &["collision.csv", "collision.svg", "collision_cost.svg"],
+        ),
+        (
+            Study::Maxwell,
+            "maxwell",
+            maxwell::maxwell_study,
+            &["maxwell.csv", "maxwell.svg"],
+        ),
+        (
+            Study::Sintering,
+            "sintering",
+            sintering::sintering_study,
+            &["sintering.csv", "sintering.svg"],
+        ),
+        (
+            Study::Map,
+            "map",
+            map::stability_map,
+            &["stability_map.csv", "stability_map.svg"],
+        ),
+    ];
+    let files: Vec<&str> = studies
+        .iter()
+        .filter(|s| options.only.is_none_or(|o| o == s.0))
+        .flat_map(|s| s.3.iter().copied())
+        .collect();
+    let inputs: Vec<(&str, &std::path::Path)> = options
+        .lammps_deck
+        .iter()
+        .map(|d| ("--lammps-deck", d.as_path()))
+        .collect();
+    crate::paths::check_output_dir("--out", &options.out, &files, &inputs).map_err(crate::failure::input)?;
+    if let Some(deck) = &options.lammps_deck {
+        if !deck.is_file() {
+            return Err(crate::failure::input(anyhow::anyhow!(
+                "--lammps-deck {} is not a readable file",
+                deck.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
     let start = Instant::now();
-    type Run = fn(&Options) -> anyhow::Result<()>;
-    let studies: [(Study, &str, Run); 4] = [
-        (Study::Collision, "collision", collision::collision_study),
-        (Study::Maxwell, "maxwell", maxwell::maxwell_study),
-        (Study::Sintering, "sintering", sintering::sintering_study),
-        (Study::Map, "map", map::stability_map),
-    ];
-    for (study, name, run) in studies {
+    for (study, name, run, _) in studies {
         if options.only.is_none_or(|o| o == study) {
             run(options).with_context(|| format!("the {name} study failed"))?;
             eprintln!("[{:.1} s] {name} done", start.elapsed().as_secs_f64());

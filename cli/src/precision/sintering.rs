@@ -180,6 +180,9 @@ pub fn sintering_study(options: &Options) -> anyhow::Result<()> {
         log_y: true,
         series,
     };
-    std::fs::write(options.out.join("sintering.svg"), chart::render(&[panel]))?;
+    crate::paths::write_atomic(
+        &options.out.join("sintering.svg"),
+        chart::render(&[panel]).as_bytes(),
+    )?;
     Ok(())
 }
