@@ -343,6 +343,19 @@ impl SceneSpec {
             TimeStep::Auto { safety, max } => {
                 let outputs = [end_time, series_interval, snapshot_interval];
                 let cap = outputs.iter().filter(|v| **v > 0.0).fold(max, |m, v| m.min(*v));
+                let fewest = end_time / cap;
+                if fewest > MAX_STEPS {
+                    return Err(SpecError::out_of_range(
+                        "numerics",
+                        "max_time_step",
+                        max,
+                        format!(
+                            "a value >= {:.3e} s: the automatic step, at most {cap:.3e} s, would take at least \
+                             {fewest:.3e} steps to reach end_time = {end_time:.3e} s, at most {MAX_STEPS:.0e} allowed",
+                            end_time / MAX_STEPS
+                        ),
+                    ));
+                }
                 TimeStep::Auto { safety, max: cap }
             }
             fixed => fixed,
