@@ -217,7 +217,16 @@ pub fn read_lammps_data(reader: impl BufRead) -> Result<LammpsData, DataError> {
                 position[id - 1] = x;
                 radius[id - 1] = r;
                 // The operation order of LAMMPS' atom_vec_sphere, so masses agree bit for bit.
-                mass[id - 1] = 4.0 * PI / 3.0 * r * r * r * density;
+                let m = 4.0 * PI / 3.0 * r * r * r * density;
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(err(
+                        n,
+                        format!(
+                            "diameter {diameter} and density {density} give a mass of {m} kg: expected finite and > 0"
+                        ),
+                    ));
+                }
+                mass[id - 1] = m;
             }
             Section::Velocities => {
                 let v = numbers(n, text, 4)?;

@@ -86,7 +86,10 @@ pub use error::SpecError;
 pub use law::{BlendTable, KelvinVoigtTable, LawKind, LawSpec, MaxwellTable, RampKind, SinteringTable};
 pub use packing::{PackingTable, SizesKind};
 pub use pair::{PAIR_STIFFNESS, PairContact, PairNumerics, PairParticles, PairProcess, PairSpec, PairStudy};
-pub use scene::{ChartSpec, MaterialTable, NumericsTable, OutputTable, ProcessTable, Scene, SceneSpec};
+pub use scene::{
+    ChartSpec, MAX_SERIES_ROWS, MAX_SNAPSHOTS, MAX_STEPS, MaterialTable, NumericsTable, OutputTable,
+    ProcessTable, Scene, SceneSpec,
+};
 pub use walls::{BoxTable, MotionKind, WallTable, WallsTable};
 
 /// Solid density of the illustrative parameter set of `docs/model.md`, kg/m^3: the default
