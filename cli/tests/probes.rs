@@ -31,8 +31,14 @@ fn p(path: &Path) -> &str {
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
     let dir = std::env::temp_dir();
     let tag = format!("{}-{:?}", std::process::id(), std::thread::current().id()).replace(['(', ')'], "");
-    let (out, err) = (dir.join(format!("probe-{tag}.out")), dir.join(format!("probe-{tag}.err")));
-    let mut child = Command::new(EXE)
+    let (out, err) = (
+        dir.join(format!("probe-{tag}.out")),
+        dir.join(format!("probe-{tag}.err")),
+    );
+    // SINTERDEM_PROBE_EXE runs the probes against another build (an older one, to see
+    // which probes it fails).
+    let exe = std::env::var("SINTERDEM_PROBE_EXE").unwrap_or_else(|_| EXE.to_owned());
+    let mut child = Command::new(exe)
         .args(args)
         .stdin(Stdio::null())
         .stdout(std::fs::File::create(&out).unwrap())
@@ -46,8 +52,9 @@ fn run(args: &[&str]) -> (Option<i32>, String, String) {
         }
         if start.elapsed() > TIMEOUT {
             let _ = child.kill();
-            let _ = child.wait();
-            panic!("sinterdem {args:?} did not finish within {TIMEOUT:?}");
+            let status = child.wait().unwrap();
+            fail(&format!("sinterdem {args:?} did not finish within {TIMEOUT:?}"));
+            break status;
         }
         std::thread::sleep(Duration::from_millis(5));
     };
@@ -58,14 +65,33 @@ fn run(args: &[&str]) -> (Option<i32>, String, String) {
     result
 }
 
+/// A failed probe: a panic, or with `SINTERDEM_PROBE_EXE` set (surveying another build) a
+/// line on stderr, so that every probe runs.
+#[track_caller]
+fn fail(message: &str) {
+    if std::env::var_os("SINTERDEM_PROBE_EXE").is_some() {
+        eprintln!(
+            "PROBE FAILED at line {}: {message}",
+            std::panic::Location::caller().line()
+        );
+    } else {
+        panic!("{message}");
+    }
+}
+
 /// Runs a probe that must fail with `code`, naming every one of `needles` on stderr.
 #[track_caller]
 fn refused(args: &[&str], code: i32, needles: &[&str]) {
     let (status, stderr, _) = run(args);
-    assert_eq!(status, Some(code), "sinterdem {args:?}:\n{stderr}");
-    assert!(stderr.contains("error:"), "{stderr}");
-    for n in needles {
-        assert!(stderr.contains(n), "{n:?} missing for {args:?}:\n{stderr}");
+    if status != Some(code) {
+        return fail(&format!(
+            "sinterdem {args:?}: status {status:?}, not {code}:\n{stderr}"
+        ));
+    }
+    for n in ["error:"].iter().chain(needles) {
+        if !stderr.contains(n) {
+            return fail(&format!("{n:?} missing for {args:?}:\n{stderr}"));
+        }
     }
 }
 
@@ -91,24 +117,48 @@ fn pair_outputs_on_inputs_or_on_each_other_are_refused_before_the_run() {
     let csv = d.join("a.csv");
     // The config by another spelling and through a link.
     let dotted = d.join("sub/../keep.toml");
-    refused(&["pair", "--config", c, "--out", p(&dotted)], 2, &["--out", "configuration"]);
+    refused(
+        &["pair", "--config", c, "--out", p(&dotted)],
+        2,
+        &["--out", "configuration"],
+    );
     #[cfg(unix)]
     {
         let link = d.join("link.svg");
         std::os::unix::fs::symlink(&config, &link).unwrap();
-        refused(&["pair", "--config", c, "--chart", p(&link)], 2, &["--chart", "configuration"]);
+        refused(
+            &["pair", "--config", c, "--chart", p(&link)],
+            2,
+            &["--chart", "configuration"],
+        );
     }
     // The two outputs on one (new) file.
     refused(
-        &["pair", "--config", c, "--out", p(&csv), "--chart", p(&d.join("./a.csv"))],
+        &[
+            "pair",
+            "--config",
+            c,
+            "--out",
+            p(&csv),
+            "--chart",
+            p(&d.join("./a.csv")),
+        ],
         2,
         &["same file"],
     );
     // A directory, a path under a file, an empty path.
     refused(&["pair", "--config", c, "--out", p(&d)], 2, &["directory"]);
-    refused(&["pair", "--config", c, "--out", p(&config.join("x.csv"))], 2, &["is a file"]);
+    refused(
+        &["pair", "--config", c, "--out", p(&config.join("x.csv"))],
+        2,
+        &["is a file"],
+    );
     refused(&["pair", "--config", c, "--out", ""], 2, &["--out"]);
-    assert_eq!(std::fs::read_to_string(&config).unwrap(), SHORT, "the config survived");
+    assert_eq!(
+        std::fs::read_to_string(&config).unwrap(),
+        SHORT,
+        "the config survived"
+    );
     assert!(!csv.exists(), "nothing written on bad input");
 }
 
@@ -153,11 +203,27 @@ fn pair_bad_configs_exit_2_naming_the_cause() {
         let config = d.join("keep.toml");
         std::fs::write(&config, text).unwrap();
         let out = d.join("out.csv");
-        refused(&["pair", "--config", p(&config), "--out", p(&out), "--model", "dynamic"], 2, needles);
+        refused(
+            &[
+                "pair",
+                "--config",
+                p(&config),
+                "--out",
+                p(&out),
+                "--model",
+                "dynamic",
+            ],
+            2,
+            needles,
+        );
         assert!(!out.exists(), "{text}");
     }
     refused(&["pair", "--config", p(&d)], 2, &["cannot read"]);
-    refused(&["pair", "--config", p(&d.join("absent.toml"))], 2, &["cannot read"]);
+    refused(
+        &["pair", "--config", p(&d.join("absent.toml"))],
+        2,
+        &["cannot read"],
+    );
 }
 
 #[test]
@@ -166,12 +232,23 @@ fn pair_exact_comparison_is_not_claimed_where_the_reference_never_started() {
     let config = d.join("short.toml");
     std::fs::write(&config, SHORT).unwrap();
     let (out, chart) = (d.join("a.csv"), d.join("a.svg"));
-    let (status, stderr, stdout) = run(&["pair", "--config", p(&config), "--out", p(&out), "--chart", p(&chart)]);
+    let (status, stderr, stdout) = run(&[
+        "pair",
+        "--config",
+        p(&config),
+        "--out",
+        p(&out),
+        "--chart",
+        p(&chart),
+    ]);
     assert_eq!(status, Some(0), "{stderr}");
     assert!(!stdout.contains("deviation"), "{stdout}");
     assert!(stdout.contains("not applicable (the run ends before"), "{stdout}");
     let csv = std::fs::read_to_string(&out).unwrap();
-    assert!(csv.lines().skip(1).all(|l| l.ends_with(',')), "no reference values");
+    assert!(
+        csv.lines().skip(1).all(|l| l.ends_with(',')),
+        "no reference values"
+    );
     // No temporary files left beside the outputs.
     let names: Vec<String> = std::fs::read_dir(&d)
         .unwrap()
@@ -205,21 +282,49 @@ fn a_sparse_scene_without_contacts_runs_to_its_end_time_in_bounded_steps() {
     let rows: Vec<&str> = series.lines().skip(1).collect();
     assert!(rows.len() > 100, "{} rows:\n{stdout}", rows.len());
     let last: f64 = rows.last().unwrap().split(',').next().unwrap().parse().unwrap();
-    assert!((last - 1e-3).abs() <= 1e-3 / 500.0 * 1.0001, "last row at t = {last}");
+    assert!(
+        (last - 1e-3).abs() <= 1e-3 / 500.0 * 1.0001,
+        "last row at t = {last}"
+    );
 }
 
 #[test]
 fn scene_inputs_that_would_run_for_ever_or_fill_the_disk_or_memory_exit_2() {
     let d = scratch("scene-bad");
     let cases: [(&str, &str, &str, &[&str]); 12] = [
-        ("", "end_time = 1e-3", "series_interval = 1e-30", &["series_interval", "rows"]),
-        ("", "end_time = 1e-3", "snapshot_interval = 1e-12", &["snapshot_interval", "snapshot files"]),
+        (
+            "",
+            "end_time = 1e-3",
+            "series_interval = 1e-30",
+            &["series_interval", "rows"],
+        ),
+        (
+            "",
+            "end_time = 1e-3",
+            "snapshot_interval = 1e-12",
+            &["snapshot_interval", "snapshot files"],
+        ),
         ("", "end_time = 1e300", "", &["max_time_step", "at least"]),
         ("", "end_time = nan", "", &["end_time"]),
         ("", "end_time = inf", "", &["end_time"]),
-        ("", "end_time = 1e-3\n[numerics]\ntime_step = 1e-20", "", &["time_step", "steps"]),
-        ("", "end_time = 1e-3\n[numerics]\ntime_step = nan", "", &["time_step"]),
-        ("", "end_time = 1e-3\n[numerics]\nsafety_factor = inf", "", &["safety_factor"]),
+        (
+            "",
+            "end_time = 1e-3\n[numerics]\ntime_step = 1e-20",
+            "",
+            &["time_step", "steps"],
+        ),
+        (
+            "",
+            "end_time = 1e-3\n[numerics]\ntime_step = nan",
+            "",
+            &["time_step"],
+        ),
+        (
+            "",
+            "end_time = 1e-3\n[numerics]\nsafety_factor = inf",
+            "",
+            &["safety_factor"],
+        ),
         ("", "end_time = 1e-3\n[numerics]\nskin = -1.0", "", &["skin"]),
         ("", "end_time = 1e-3\ntemperature = nan", "", &["temperature"]),
         ("tolerance = nan\n", "end_time = 1e-3", "", &["tolerance"]),
@@ -233,8 +338,11 @@ fn scene_inputs_that_would_run_for_ever_or_fill_the_disk_or_memory_exit_2() {
         refused(&["scene", p(&file)], 2, needles);
     }
     // Huge counts, as an integer and as a float.
-    let huge = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/scenes/die_compaction.toml"))
-        .unwrap();
+    let huge = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/scenes/die_compaction.toml"
+    ))
+    .unwrap();
     let file = d.join("huge.toml");
     std::fs::write(&file, huge.replace("count = 500", "count = 1000000000")).unwrap();
     refused(&["scene", p(&file)], 2, &["count", "bytes"]);
@@ -254,7 +362,8 @@ fn scene_inputs_that_would_run_for_ever_or_fill_the_disk_or_memory_exit_2() {
 // packing
 // ------------------------------------------------------------------------------------------
 
-const DATA_HEAD: &str = "probe\n\n2 atoms\n0 0.01 xlo xhi\n0 0.01 ylo yhi\n0 0.01 zlo zhi\n\nAtoms # sphere\n\n";
+const DATA_HEAD: &str =
+    "probe\n\n2 atoms\n0 0.01 xlo xhi\n0 0.01 ylo yhi\n0 0.01 zlo zhi\n\nAtoms # sphere\n\n";
 const DATA_ATOMS: &str = "1 1 0.002 2500 0.004 0.005 0.005\n2 1 0.002 2500 0.00599 0.005 0.005\n";
 
 #[test]
@@ -263,16 +372,40 @@ fn packing_bad_data_files_exit_2_naming_the_file_and_line() {
     let file = d.join("bad.data");
     let cases: [(String, &[&str]); 10] = [
         (String::new(), &["bad.data", "line 0"]),
-        (DATA_HEAD.replace("2 atoms", "1000000000000 atoms"), &["bad.data", "line 3", "bytes"]),
+        (
+            DATA_HEAD.replace("2 atoms", "1000000000000 atoms"),
+            &["bad.data", "line 3", "bytes"],
+        ),
         (DATA_HEAD.replace("2 atoms", "-2 atoms"), &["line 3"]),
-        (format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.004", "nan")), &["line 10", "finite"]),
-        (format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.004", "1e400")), &["line 10"]),
-        (format!("{DATA_HEAD}1 1 0.002 2500 0.004 0.005 0.005\n"), &["line 8", "atom id 2"]),
+        (
+            format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.004", "nan")),
+            &["line 10", "finite"],
+        ),
+        (
+            format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.004", "1e400")),
+            &["line 10"],
+        ),
+        (
+            format!("{DATA_HEAD}1 1 0.002 2500 0.004 0.005 0.005\n"),
+            &["line 8", "atom id 2"],
+        ),
         (DATA_HEAD.replace("0 0.01 ylo", "0.01 0 ylo"), &["line 5"]),
         // Coincident spheres and one outside the box: input errors, not time-step hints.
-        (format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.00599", "0.004")), &["particles 0 and 1 overlap"]),
-        (format!("{DATA_HEAD}{DATA_ATOMS}3 1 0.002 2500 0.008 0.005 0.005\n"), &["line 12", "atom id 3"]),
-        (format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.002 2500 0.004", "0.03 2500 0.004")), &["own image"]),
+        (
+            format!("{DATA_HEAD}{}", DATA_ATOMS.replace("0.00599", "0.004")),
+            &["particles 0 and 1 overlap"],
+        ),
+        (
+            format!("{DATA_HEAD}{DATA_ATOMS}3 1 0.002 2500 0.008 0.005 0.005\n"),
+            &["line 12", "atom id 3"],
+        ),
+        (
+            format!(
+                "{DATA_HEAD}{}",
+                DATA_ATOMS.replace("0.002 2500 0.004", "0.03 2500 0.004")
+            ),
+            &["own image"],
+        ),
     ];
     for (text, needles) in cases {
         std::fs::write(&file, &text).unwrap();
@@ -289,12 +422,20 @@ fn packing_with_an_infinite_kinetic_energy_fails_with_a_message() {
     let apart = DATA_ATOMS.replace("0.004", "0.002").replace("0.00599", "0.008");
     let text = format!("{DATA_HEAD}{apart}\nVelocities\n\n1 1e200 0 0\n2 0 1e200 0\n");
     std::fs::write(&file, text).unwrap();
-    refused(&["packing", "--data", p(&file), "--steps", "3"], 1, &["kinetic energy", "inf"]);
+    refused(
+        &["packing", "--data", p(&file), "--steps", "3"],
+        1,
+        &["kinetic energy", "inf"],
+    );
     // Driven into each other instead: a blow-up naming the contact, without a hint of a step
     // that would not help.
     let text = format!("{DATA_HEAD}{DATA_ATOMS}\nVelocities\n\n1 1e200 0 0\n2 0 0 0\n");
     std::fs::write(&file, text).unwrap();
-    refused(&["packing", "--data", p(&file), "--steps", "1"], 1, &["went unstable", "check the inputs"]);
+    refused(
+        &["packing", "--data", p(&file), "--steps", "1"],
+        1,
+        &["went unstable", "check the inputs"],
+    );
 }
 
 // ------------------------------------------------------------------------------------------
@@ -306,9 +447,20 @@ fn precision_output_directory_problems_exit_2_before_any_study_runs() {
     let d = scratch("precision");
     let file = d.join("file");
     std::fs::write(&file, "x").unwrap();
-    refused(&["precision", "--quick", "--only", "maxwell", "--out", p(&file)], 2, &["is a file"]);
     refused(
-        &["precision", "--quick", "--only", "maxwell", "--out", p(&file.join("sub"))],
+        &["precision", "--quick", "--only", "maxwell", "--out", p(&file)],
+        2,
+        &["is a file"],
+    );
+    refused(
+        &[
+            "precision",
+            "--quick",
+            "--only",
+            "maxwell",
+            "--out",
+            p(&file.join("sub")),
+        ],
         2,
         &["is a file"],
     );
@@ -316,14 +468,61 @@ fn precision_output_directory_problems_exit_2_before_any_study_runs() {
     let deck = d.join("collision.csv");
     std::fs::write(&deck, "deck").unwrap();
     refused(
-        &["precision", "--quick", "--only", "collision", "--out", p(&d), "--lammps-deck", p(&deck)],
+        &[
+            "precision",
+            "--quick",
+            "--only",
+            "collision",
+            "--out",
+            p(&d),
+            "--lammps-deck",
+            p(&deck),
+        ],
         2,
         &["--lammps-deck"],
     );
     refused(
-        &["precision", "--quick", "--only", "collision", "--out", p(&d.join("o")), "--lammps-deck", p(&d)],
+        &[
+            "precision",
+            "--quick",
+            "--only",
+            "collision",
+            "--out",
+            p(&d.join("o")),
+            "--lammps-deck",
+            p(&d),
+        ],
         2,
         &["--lammps-deck"],
     );
     assert_eq!(std::fs::read_to_string(&deck).unwrap(), "deck");
+}
+
+#[test]
+fn precision_with_a_deck_lammps_cannot_run_fails_instead_of_dropping_its_rows() {
+    // Once an index out of bounds (101) on the empty LAMMPS points; without lmp installed the
+    // LAMMPS points are skipped by design, and there is nothing to probe.
+    let lmp = std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("lmp").is_file()));
+    if !lmp {
+        eprintln!("skipped: no lmp on PATH");
+        return;
+    }
+    let d = scratch("precision-deck");
+    let deck = d.join("in.collision");
+    std::fs::write(&deck, "this is not a LAMMPS deck\n").unwrap();
+    refused(
+        &[
+            "precision",
+            "--quick",
+            "--only",
+            "collision",
+            "--out",
+            p(&d.join("o")),
+            "--lammps-deck",
+            p(&deck),
+        ],
+        1,
+        &["LAMMPS", "in.collision"],
+    );
 }

@@ -115,6 +115,24 @@ fn lammps_points(
     Some(points)
 }
 
+/// [`lammps_points`], an error when the deck was given and `lmp` ran but every run failed:
+/// the LAMMPS rows asked for would be missing from a study that reports success.
+fn lammps_points_checked(
+    file: Option<&Path>,
+    deck: &Deck,
+    clipped: bool,
+    dts: &[f64],
+    phases: &[f64],
+) -> anyhow::Result<Option<Vec<CollisionPoint>>> {
+    match lammps_points(file, deck, clipped, dts, phases) {
+        Some(points) if points.is_empty() => Err(anyhow::anyhow!(
+            "every LAMMPS run of --lammps-deck {} failed (see the messages above)",
+            file.map(|f| f.display().to_string()).unwrap_or_default()
+        )),
+        other => Ok(other),
+    }
+}
+
 pub fn collision_study(options: &Options) -> anyhow::Result<()> {
     let deck = Deck::PEER;
     let exact = deck.collision();
@@ -174,7 +192,8 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
             }
             all.push((clipped, method.name().to_string(), points));
         }
-        if let Some(points) = lammps_points(options.lammps_deck.as_deref(), &deck, clipped, &dts, &lammps_ph)
+        if let Some(points) =
+            lammps_points_checked(options.lammps_deck.as_deref(), &deck, clipped, &dts, &lammps_ph)?
         {
             all.push((
                 clipped,
