@@ -300,10 +300,8 @@ proptest! {
         let pool = pool_of(std::slice::from_ref(&base));
         let mut rng = Rng(seed);
         let text = mutate(&base, &pool, &mut rng);
-        if let Ok(spec) = toml::from_str::<PairSpec>(&text) {
-            if let Ok(study) = spec.build() {
-                assert!(study.end_time().is_finite() && study.end_time() > 0.0);
-            }
+        if let Ok(Ok(study)) = toml::from_str::<PairSpec>(&text).map(PairSpec::build) {
+            assert!(study.end_time().is_finite() && study.end_time() > 0.0);
         }
     }
 }
@@ -317,11 +315,10 @@ proptest! {
         let pool = pool_of(&bases);
         let mut rng = Rng(seed);
         let text = small_scene_text(&mut rng, &bases, &pool);
-        if let Ok(spec) = toml::from_str::<SceneSpec>(&text) {
-            if let Ok(scene) = spec.build("fuzz") {
-                if scene.packing.count <= 64 {
-                    scene.law.visit(Steps(&scene));
-                }
+        if let Ok(Ok(scene)) = toml::from_str::<SceneSpec>(&text).map(|s| s.build("fuzz")) {
+            // Within the limits a generation may still take a million sweeps: minutes.
+            if scene.packing.count <= 64 && scene.packing.max_sweeps <= 20_000 {
+                scene.law.visit(Steps(&scene));
             }
         }
     }

@@ -132,6 +132,12 @@ fn scene_intervals_that_would_take_too_many_steps_or_files_are_refused_with_the_
             "overshoot",
         ),
         ("count = 500", "count = 1000000000", "count", "bytes"),
+        (
+            "seed = 1",
+            "seed = 1\nmax_sweeps = 100000000",
+            "max_sweeps",
+            "sphere-sweeps",
+        ),
     ];
     for (from, to, key, figure) in cases {
         let text = base.replacen(from, to, 1);

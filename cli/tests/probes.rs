@@ -348,6 +348,12 @@ fn scene_inputs_that_would_run_for_ever_or_fill_the_disk_or_memory_exit_2() {
     refused(&["scene", p(&file)], 2, &["count", "bytes"]);
     std::fs::write(&file, huge.replace("count = 500", "count = 1e9")).unwrap();
     refused(&["scene", p(&file)], 2, &["count"]);
+    std::fs::write(
+        &file,
+        huge.replace("seed = 1", "seed = 1\nmax_sweeps = 100000000"),
+    )
+    .unwrap();
+    refused(&["scene", p(&file)], 2, &["max_sweeps", "sphere-sweeps"]);
     std::fs::write(&file, huge.replace("count = 500", "count = -5")).unwrap();
     refused(&["scene", p(&file)], 2, &["count"]);
     // Empty files, directories, absent files.

@@ -1023,7 +1023,7 @@ impl<L: ContactModel> Solver<L> {
     /// As [`step`](Self::step).
     pub fn step_until(&mut self, t_stop: f64) -> Result<f64, SolverError> {
         let left = t_stop - self.time;
-        if !(left > 0.0) {
+        if left.is_nan() || left <= 0.0 {
             return Ok(0.0);
         }
         if left >= self.dt {

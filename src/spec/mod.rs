@@ -84,7 +84,7 @@ mod walls;
 pub use crate::law::{Law, LawVisitor};
 pub use error::SpecError;
 pub use law::{BlendTable, KelvinVoigtTable, LawKind, LawSpec, MaxwellTable, RampKind, SinteringTable};
-pub use packing::{PackingTable, SizesKind};
+pub use packing::{MAX_SWEEP_WORK, MAX_SWEEPS, PackingTable, SizesKind};
 pub use pair::{PAIR_STIFFNESS, PairContact, PairNumerics, PairParticles, PairProcess, PairSpec, PairStudy};
 pub use scene::{
     ChartSpec, MAX_SERIES_ROWS, MAX_SNAPSHOTS, MAX_STEPS, MaterialTable, NumericsTable, OutputTable,

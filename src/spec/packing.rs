@@ -30,6 +30,11 @@ impl SizesKind {
     }
 }
 
+/// Most overlap-removal sweeps `[packing] max_sweeps` may ask for (the default is 20 000).
+pub const MAX_SWEEPS: usize = 1_000_000;
+/// Most sphere-sweeps (`count x max_sweeps`) a packing may ask for: minutes of generation.
+pub const MAX_SWEEP_WORK: f64 = 1e10;
+
 /// `[packing]`: the generated initial packing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -116,6 +121,20 @@ impl PackingTable {
                     crate::solver::BYTES_PER_PARTICLE
                 ),
             ));
+        }
+        if let Some(sweeps) = self.max_sweeps {
+            let work = sweeps as f64 * self.count as f64;
+            if sweeps > MAX_SWEEPS || work > MAX_SWEEP_WORK {
+                return Err(SpecError::out_of_range(
+                    t,
+                    "max_sweeps",
+                    sweeps,
+                    format!(
+                        "at most {MAX_SWEEPS} sweeps and {MAX_SWEEP_WORK:.0e} sphere-sweeps in all \
+                         (count x max_sweeps = {work:.2e}): a packing that has not converged by then will not"
+                    ),
+                ));
+            }
         }
         let d = PackingSpec::default();
         let spec = PackingSpec {
