@@ -8,7 +8,6 @@
 //! renames it into place, so a reader never sees half a chart.
 
 use anyhow::{Context as _, anyhow, bail};
-use std::io::Write as _;
 use std::path::{Component, Path, PathBuf};
 
 /// `path` made absolute with every link resolved: the path itself if it exists, else its
@@ -139,33 +138,23 @@ pub fn check_output_dir(
     check_outputs(inputs, &outputs)
 }
 
-/// Writes `bytes` to `path` whole: into a temporary file beside it, synced, then renamed over
-/// `path` (creating its directory first), so `path` is either the old file or the new one.
+/// Writes `bytes` to `path` whole, creating its directory first: the scene's
+/// [`write_atomic`](crate::scene::files::write_atomic) (a temporary file beside it, synced,
+/// renamed over it, the directory synced), so `path` is either the old file or the new one.
 ///
 /// # Errors
-/// Naming the path, when a step fails (the temporary file is removed).
+/// Naming the path, when a step fails.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let name = path
         .file_name()
-        .ok_or_else(|| anyhow!("{} names no file", path.display()))?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(format!(".tmp-{}", std::process::id()));
-    let temp = path.with_file_name(temp_name);
-    let written = (|| {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)
-    })();
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&temp);
-        return Err(anyhow::Error::new(e).context(format!("cannot write {}", path.display())));
-    }
-    Ok(())
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| anyhow!("{} names no file (or not in UTF-8)", path.display()))?;
+    crate::scene::files::write_atomic(dir, name, bytes)
 }
 
 #[cfg(test)]

@@ -26,6 +26,8 @@
 //! added to the particles in a serial pass in list order. The result is therefore identical,
 //! bit for bit, on any number of threads (tested).
 
+#[cfg(feature = "serde")]
+mod checkpoint;
 mod lammps_data;
 pub mod output;
 pub mod packing;
@@ -33,6 +35,8 @@ mod parallel;
 mod particles;
 mod walls;
 
+#[cfg(feature = "serde")]
+pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
 pub use walls::{Wall, WallMotion};
@@ -63,6 +67,7 @@ pub const CHUNK: usize = 4096;
 
 /// How the solver picks its time step.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum TimeStep {
     /// A fixed step in s.
     Fixed(f64),
@@ -95,6 +100,7 @@ pub enum TimeStep {
 /// params.skin = 1e-4;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct SolverParams {
     /// The particle integrator.
@@ -155,6 +161,7 @@ impl Default for SolverParams {
 /// stress. The stress is the contact part of the virial (no kinetic part): meaningful for a
 /// quasi-static packing.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BoxServo {
     /// Target mean normal stress in Pa (compression positive; 0 for free sintering).
     pub stress: Schedule,
@@ -225,10 +232,21 @@ pub enum SolverError {
         /// The box length on that axis, m.
         length: f64,
     },
+    /// A checkpoint given to [`Solver::restore`] does not fit the law or this version.
+    #[error("the checkpoint does not fit: {what} is {found}, expected {expected}")]
+    Checkpoint {
+        /// What does not fit (for example "law" or "checkpoint layout").
+        what: &'static str,
+        /// What the checkpoint holds.
+        found: String,
+        /// What would fit.
+        expected: String,
+    },
 }
 
 /// The energy ledger of a run, in J.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Energy {
     /// Kinetic energy.
     pub kinetic: f64,
@@ -255,6 +273,7 @@ impl Energy {
 
 /// Contact statistics of the last evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ContactStats {
     /// Particle-particle contacts with `u > 0`.
     pub contacts: usize,
@@ -497,7 +516,7 @@ impl<L: ContactModel> Solver<L> {
         check_placement(&particles, &domain)?;
         let list = VerletList::new(params.skin)?;
         let n = particles.len();
-        let free_flight = FREE_FLIGHT_FRACTION * particles.radius.iter().fold(params.skin, |m, r| m.min(*r));
+        let free_flight = free_flight_distance(params.skin, &particles.radius);
         let mut solver = Self {
             law,
             wall_states: vec![vec![L::State::default(); n]; walls.len()],
@@ -527,20 +546,7 @@ impl<L: ContactModel> Solver<L> {
         // keeps the caller's numbering. States are all default yet, so nothing to carry.
         let order = solver.list.cell_order().to_vec();
         solver.particles.permute(&order);
-        solver.index_by_id = vec![u32::MAX; n];
-        for (k, &id) in solver.particles.id.iter().enumerate() {
-            match solver.index_by_id.get_mut(id as usize) {
-                Some(slot) if *slot == u32::MAX => *slot = k as u32,
-                _ => {
-                    return Err(ParameterError::new(
-                        "particle id",
-                        f64::from(id),
-                        "ids 0..n, each once (as Particles::new numbers them)",
-                    )
-                    .into());
-                }
-            }
-        }
+        solver.index_by_id = index_by_id(&solver.particles.id)?;
         solver.list = VerletList::new(solver.params.skin)?;
         solver.states.clear();
         solver.rebuild()?;
@@ -716,30 +722,33 @@ impl<L: ContactModel> Solver<L> {
         self.strain_rate
     }
 
-    /// Volume in m^3 the particles occupy: on each axis the gap between two opposing walls
-    /// if there are such walls, else the domain's length.
+    /// Extents of the box per axis, m: the gap between two opposing axis-aligned walls if
+    /// there are such walls, else the domain's length.
+    #[must_use]
+    pub fn extents(&self) -> DVec3 {
+        let mut e = self.domain.hi() - self.domain.lo();
+        for axis in 0..3 {
+            let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
+            for w in &self.walls {
+                let c = w.normal[axis];
+                if c > 1.0 - 1e-12 {
+                    low = low.max(w.point[axis]);
+                } else if c < -1.0 + 1e-12 {
+                    high = high.min(w.point[axis]);
+                }
+            }
+            if low.is_finite() && high.is_finite() {
+                e[axis] = high - low;
+            }
+        }
+        e
+    }
+
+    /// Volume in m^3 the particles occupy: the product of the [`extents`](Self::extents).
     #[must_use]
     pub fn domain_volume(&self) -> f64 {
-        let (lo, hi) = (self.domain.lo(), self.domain.hi());
-        (0..3)
-            .map(|axis| {
-                let mut low = f64::NEG_INFINITY;
-                let mut high = f64::INFINITY;
-                for w in &self.walls {
-                    let c = w.normal[axis];
-                    if c > 1.0 - 1e-12 {
-                        low = low.max(w.point[axis]);
-                    } else if c < -1.0 + 1e-12 {
-                        high = high.min(w.point[axis]);
-                    }
-                }
-                if low.is_finite() && high.is_finite() {
-                    high - low
-                } else {
-                    hi[axis] - lo[axis]
-                }
-            })
-            .product()
+        let e = self.extents();
+        e.x * e.y * e.z
     }
 
     /// Relative density: particle volume over [`domain_volume`](Self::domain_volume)
@@ -1089,6 +1098,12 @@ impl<L: ContactModel> Solver<L> {
 /// misses a contact and no overlap jumps by more than a quarter radius in a step.
 pub const FREE_FLIGHT_FRACTION: f64 = 0.25;
 
+/// Largest distance a particle may travel in one automatic step, m: [`FREE_FLIGHT_FRACTION`]
+/// of the skin or of the smallest radius.
+fn free_flight_distance(skin: f64, radii: &[f64]) -> f64 {
+    FREE_FLIGHT_FRACTION * radii.iter().fold(skin, |m, r| m.min(*r))
+}
+
 /// Refuses, before anything is wrapped, particles outside the box on a periodic axis and
 /// spheres at least as wide as the box.
 fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
@@ -1117,6 +1132,24 @@ fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
         }
     }
     Ok(())
+}
+
+/// `index_by_id[id]`: where particle `id` sits in `ids`.
+fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
+    let mut index = vec![u32::MAX; ids.len()];
+    for (k, &id) in ids.iter().enumerate() {
+        match index.get_mut(id as usize) {
+            Some(slot) if *slot == u32::MAX => *slot = k as u32,
+            _ => {
+                return Err(ParameterError::new(
+                    "particle id",
+                    f64::from(id),
+                    "ids 0..n, each once (as Particles::new numbers them)",
+                ));
+            }
+        }
+    }
+    Ok(index)
 }
 
 /// The critical step of a contact probed from a fresh state (the failed state is unusable).

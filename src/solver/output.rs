@@ -44,14 +44,15 @@ use std::io::{self, Write};
 
 /// One wall's entry of a [`SeriesRecord`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WallRecord {
     /// Push of the particles on the wall against its inward normal, N (compression
     /// positive): `-force . normal`.
     pub force: f64,
     /// Pressure on the wall, Pa: the push over the wall's current face area. For a wall
-    /// normal to an axis that is the product of the box extents on the two other axes (the
-    /// gap between opposing walls where there are such walls, else the domain's length, as in
-    /// [`Solver::domain_volume`]), so a die wall's pressure follows the punch; for another
+    /// normal to an axis that is the product of the [`Solver::extents`] on the two other axes
+    /// (the gap between opposing walls where there are such walls, else the domain's length),
+    /// so a die wall's pressure follows the punch; for another
     /// wall it is [`Wall::pressure`](super::Wall::pressure), over the area it was built with.
     pub pressure: f64,
     /// Position of the wall along its axis, m: `point . |normal|` (the coordinate of the
@@ -61,6 +62,7 @@ pub struct WallRecord {
 
 /// One row of the time series: what a [`SeriesWriter`] writes, taken from a solver.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SeriesRecord {
     /// Time, s.
     pub time: f64,
@@ -100,7 +102,7 @@ impl SeriesRecord {
     #[must_use]
     pub fn of<L: ContactModel>(solver: &Solver<L>) -> Self {
         let e = solver.energy();
-        let extent = extents(solver);
+        let extent = solver.extents();
         Self {
             time: solver.time(),
             step: solver.steps(),
@@ -351,28 +353,6 @@ pub fn column_unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'stat
     }
 }
 
-/// Extents of the box per axis, m: the gap between opposing axis-aligned walls, else the
-/// domain's length (the factors of [`Solver::domain_volume`]).
-fn extents<L: ContactModel>(solver: &Solver<L>) -> DVec3 {
-    let d = solver.domain();
-    let mut e = d.hi() - d.lo();
-    for axis in 0..3 {
-        let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
-        for w in solver.walls() {
-            let c = w.normal[axis];
-            if c > 1.0 - 1e-12 {
-                low = low.max(w.point[axis]);
-            } else if c < -1.0 + 1e-12 {
-                high = high.min(w.point[axis]);
-            }
-        }
-        if low.is_finite() && high.is_finite() {
-            e[axis] = high - low;
-        }
-    }
-    e
-}
-
 /// Mean overlap in m of the particle-particle contacts of the solver's neighbour list.
 fn mean_overlap<L: ContactModel>(solver: &Solver<L>) -> f64 {
     let p = solver.particles();
@@ -420,7 +400,19 @@ impl<W: Write> SeriesWriter<W> {
     /// # Errors
     /// The error of `out`; [`io::ErrorKind::InvalidInput`] for a name that is empty or holds
     /// a comma, quote or line break.
-    pub fn with_wall_names<S: AsRef<str>>(mut out: W, wall_names: &[S]) -> io::Result<Self> {
+    pub fn with_wall_names<S: AsRef<str>>(out: W, wall_names: &[S]) -> io::Result<Self> {
+        let mut writer = Self::resume(out, wall_names, 0)?;
+        writeln!(writer.out, "{}", writer.columns().join(","))?;
+        Ok(writer)
+    }
+
+    /// A writer that goes on with a series whose header and first `rows` rows `out` already
+    /// holds (a run restarted from a checkpoint, its file cut back to that row): writes no
+    /// header.
+    ///
+    /// # Errors
+    /// As [`with_wall_names`](Self::with_wall_names).
+    pub fn resume<S: AsRef<str>>(out: W, wall_names: &[S], rows: usize) -> io::Result<Self> {
         let wall_names: Vec<String> = wall_names.iter().map(|s| s.as_ref().to_owned()).collect();
         if let Some(bad) = wall_names
             .iter()
@@ -431,12 +423,10 @@ impl<W: Write> SeriesWriter<W> {
                 format!("wall name {bad:?}: expected a non-empty name without commas, quotes or line breaks"),
             ));
         }
-        let columns = columns(&wall_names);
-        writeln!(out, "{}", columns.join(","))?;
         Ok(Self {
             out,
             wall_names,
-            rows: 0,
+            rows,
             line: String::new(),
         })
     }
@@ -509,6 +499,11 @@ impl<W: Write> SeriesWriter<W> {
     /// The error of the output.
     pub fn flush(&mut self) -> io::Result<()> {
         self.out.flush()
+    }
+
+    /// The output, to flush, sync or locate it between rows.
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.out
     }
 
     /// The output, after flushing nothing further.

@@ -106,13 +106,11 @@ pub fn main(options: &Options) -> Result<(), Failure> {
         .map(|d| ("--lammps-deck", d.as_path()))
         .collect();
     crate::paths::check_output_dir("--out", &options.out, &files, &inputs).map_err(crate::failure::input)?;
-    if let Some(deck) = &options.lammps_deck {
-        if !deck.is_file() {
-            return Err(crate::failure::input(anyhow::anyhow!(
-                "--lammps-deck {} is not a readable file",
-                deck.display()
-            )));
-        }
+    if let Some(deck) = options.lammps_deck.as_ref().filter(|d| !d.is_file()) {
+        return Err(crate::failure::input(anyhow::anyhow!(
+            "--lammps-deck {} is not a readable file",
+            deck.display()
+        )));
     }
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
