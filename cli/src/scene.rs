@@ -16,7 +16,7 @@
 //! 130 or 143 after SIGINT or SIGTERM (a checkpoint written).
 
 mod checkpoint;
-mod files;
+pub(crate) mod files;
 
 use crate::chart;
 use crate::failure::{Failure, input};

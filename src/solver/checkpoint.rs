@@ -1,7 +1,8 @@
 //! The solver's whole state as plain serde data: save it, restore it, continue bit for bit.
 
 use super::{
-    ContactStats, Energy, Particles, Solver, SolverError, SolverParams, Wall, index_by_id, parallel,
+    ContactStats, Energy, Particles, Solver, SolverError, SolverParams, Wall, free_flight_distance,
+    index_by_id, parallel,
 };
 use crate::law::ContactModel;
 use crate::neighbour::{Domain, Pair, PairList, VerletList};
@@ -9,7 +10,7 @@ use glam::DVec3;
 
 /// Layout version of [`SolverCheckpoint`]: raised whenever a field is added, removed or
 /// changes meaning, so that a file format built on it can refuse an old checkpoint.
-pub const CHECKPOINT_LAYOUT: u32 = 1;
+pub const CHECKPOINT_LAYOUT: u32 = 2;
 
 /// Everything a [`Solver`] needs to go on as if it had not stopped, except the law
 /// ([`Solver::checkpoint`], [`Solver::restore`]).
@@ -86,6 +87,8 @@ pub struct SolverCheckpoint<S> {
     wall_states: Vec<Vec<S>>,
     time: f64,
     dt: f64,
+    /// The automatic step from the contacts alone (layout 2).
+    contact_dt: f64,
     steps: u64,
     strain_rate: f64,
     stats: ContactStats,
@@ -135,6 +138,7 @@ impl<L: ContactModel> Solver<L> {
             wall_states: self.wall_states.clone(),
             time: self.time,
             dt: self.dt,
+            contact_dt: self.contact_dt,
             steps: self.steps,
             strain_rate: self.strain_rate,
             stats: self.stats,
@@ -218,6 +222,7 @@ impl<L: ContactModel> Solver<L> {
             c.max_radius,
             c.builds,
         )?;
+        let free_flight = free_flight_distance(c.params.skin, &c.particles.radius);
         let mut solver = Self {
             law,
             particles: c.particles,
@@ -231,6 +236,8 @@ impl<L: ContactModel> Solver<L> {
             wall_states: c.wall_states,
             time: c.time,
             dt: c.dt,
+            contact_dt: c.contact_dt,
+            free_flight,
             steps: c.steps,
             strain_rate: c.strain_rate,
             stats: c.stats,
