@@ -8,7 +8,7 @@
 //! `snapshot_interval` plus `snapshots.pvd` (open it in ParaView for the time series),
 //! `chart.svg` (the scene's key curve, chosen by `chart_x` / `chart_y`) and `checkpoint.bin`
 //! every `checkpoint_interval`, which `--resume` continues from, byte for byte as if the run
-//! had not stopped (`docs/reliability-restart.md`: the order of the writes that makes every
+//! had not stopped (`docs/reliability.md`, "Restart and outputs": the order of the writes that makes every
 //! kill point recoverable). Every key of a scene file is documented in `docs/scenes.md`. Exit
 //! status 2 on bad input (a missing file, an unknown key, a value out of range, a packing that
 //! cannot be generated, a directory held by a live run or by an earlier run's outputs, a
