@@ -7,6 +7,8 @@
 //!
 //! 4096 + 2048 + 4096 + 256 = 10 496 cases per run, about 8 s in a debug build.
 
+#![cfg(feature = "serde")]
+
 use glam::DVec3;
 use proptest::prelude::*;
 use sinterdem::ContactModel;

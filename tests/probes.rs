@@ -8,6 +8,7 @@ use sinterdem::solver::{
     DataError, FREE_FLIGHT_FRACTION, MAX_PARTICLES, Particles, Solver, SolverError, SolverParams, TimeStep,
     read_lammps_data, read_lammps_data_file,
 };
+#[cfg(feature = "serde")]
 use sinterdem::spec::SceneSpec;
 use sinterdem::stability::{Instability, Symptom};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams, Kinematics};
@@ -100,6 +101,7 @@ fn step_until_lands_on_the_end_time() {
 }
 
 #[test]
+#[cfg(feature = "serde")]
 fn scene_intervals_that_would_take_too_many_steps_or_files_are_refused_with_the_figure() {
     let base = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
