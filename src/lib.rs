@@ -44,6 +44,7 @@
 pub mod error;
 pub mod geometry;
 pub mod integrate;
+mod ledger;
 pub mod law;
 pub mod material;
 pub mod neighbour;

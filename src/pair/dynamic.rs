@@ -4,6 +4,7 @@ use super::{PairError, PairSetup, Sample, Summary};
 use crate::error::{ParameterError, positive};
 use crate::integrate::Integrator;
 use crate::law::{ContactModel, Step};
+use crate::ledger;
 use crate::stability::{Instability, Monitor, contact_critical_step};
 
 /// How the dynamic model integrates.
@@ -141,6 +142,12 @@ pub fn dynamic<L: ContactModel>(
         if t + dt > end_time {
             dt = end_time - t;
         }
+        // The books of `crate::ledger`: each force over the part of the step it kicks, the
+        // dashpot at the velocity the kick moves the particles with.
+        let (before, after) = ledger::parts(integrator);
+        let damping = [-force.damping, force.damping];
+        let booked_before = force.dissipation
+            + ledger::dashpot_excess(before, dt, &damping, &v_force, &v, &f, &inv_mass);
         integrator.begin_step(dt, &mut x, &mut v, &f, &inv_mass, &mut v_force);
         t += dt;
         let u = contact_distance - (x[1] - x[0]);
@@ -171,7 +178,11 @@ pub fn dynamic<L: ContactModel>(
         steps += 1;
         dt_min = dt_min.min(dt);
         dt_max = dt_max.max(dt);
-        dissipated += force.dissipation * dt + force.dissipated_work;
+        let damping = [-force.damping, force.damping];
+        let booked_after = force.dissipation
+            + ledger::dashpot_excess(after, dt, &damping, &v_force, &v, &f, &inv_mass);
+        dissipated +=
+            dt * (before.weight * booked_before + after.weight * booked_after) + force.dissipated_work;
         let kinetic = 0.5 * (masses[0] * v[0] * v[0] + masses[1] * v[1] * v[1]);
         let elastic = law.stored_energy(&kin, &state, &force);
         if t > 0.1 * end_time && elastic > 0.0 {

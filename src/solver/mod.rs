@@ -41,6 +41,7 @@ use crate::error::{ParameterError, positive};
 use crate::geometry::{Kinematics, Sphere, sphere_wall};
 use crate::integrate::Integrator;
 use crate::law::{ContactModel, Step};
+use crate::ledger;
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::{Schedule, ScheduleSpec};
 use crate::stability::{Instability, Symptom, contact_critical_step};
@@ -253,6 +254,12 @@ pub struct Solver<L: ContactModel> {
     states: Vec<L::State>,
     spare_states: Vec<L::State>,
     pair_force: Vec<DVec3>,
+    /// The dashpot part ([`ContactForce::damping`](crate::law::ContactForce::damping)) of
+    /// each pair's force on `j`, for the books.
+    pair_damping: Vec<DVec3>,
+    /// The dashpot forces on each particle from the last evaluation, for the books
+    /// ([`crate::ledger`]).
+    damping_force: Vec<DVec3>,
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
@@ -292,6 +299,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
         images: &[Image],
         states: &mut [L::State],
         out: &mut [DVec3],
+        damping: &mut [DVec3],
         first: usize,
     ) -> (ContactStats, Option<(usize, Kinematics, Symptom)>) {
         let mut s = ContactStats::EMPTY;
@@ -300,8 +308,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             .zip(j)
             .zip(images)
             .zip(states.iter_mut())
-            .zip(out.iter_mut());
-        for (k, ((((&a, &b), &image), state), out)) in pairs.enumerate() {
+            .zip(out.iter_mut().zip(damping.iter_mut()));
+        for (k, ((((&a, &b), &image), state), (out, damping))) in pairs.enumerate() {
             let (a, b) = (a as usize, b as usize);
             let xb = if image.is_zero() {
                 self.x[b]
@@ -315,6 +323,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
             if dist2 >= reach * reach {
                 *state = L::State::default();
                 *out = DVec3::ZERO;
+                *damping = DVec3::ZERO;
                 continue;
             }
             let dist = dist2.sqrt();
@@ -322,6 +331,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 // sqrt rounded up to the contact distance: not touching after all.
                 *state = L::State::default();
                 *out = DVec3::ZERO;
+                *damping = DVec3::ZERO;
                 continue;
             }
             let n = if dist > 0.0 { d / dist } else { DVec3::X };
@@ -349,6 +359,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 return (s, Some((first + k, kin, symptom)));
             }
             *out = f.total * n;
+            *damping = f.damping * n;
             s.contacts += 1;
             s.dissipation += f.dissipation;
             s.dissipated_work += f.dissipated_work;
@@ -439,6 +450,8 @@ impl<L: ContactModel> Solver<L> {
             states: Vec::new(),
             spare_states: Vec::new(),
             pair_force: Vec::new(),
+            pair_damping: Vec::new(),
+            damping_force: vec![DVec3::ZERO; n],
             time: 0.0,
             dt,
             steps: 0,
@@ -736,6 +749,7 @@ impl<L: ContactModel> Solver<L> {
         )?;
         core::mem::swap(&mut self.states, &mut self.spare_states);
         self.pair_force.resize(self.list.pairs().len(), DVec3::ZERO);
+        self.pair_damping.resize(self.list.pairs().len(), DVec3::ZERO);
         parallel::transpose(
             self.particles.len(),
             self.list.pairs().j(),
@@ -772,6 +786,7 @@ impl<L: ContactModel> Solver<L> {
             pim,
             &mut self.states,
             &mut self.pair_force,
+            &mut self.pair_damping,
             &mut self.chunk_results,
         );
         let mut stats = ContactStats::EMPTY;
@@ -786,6 +801,15 @@ impl<L: ContactModel> Solver<L> {
             &p.mass,
             g,
             &self.pair_force,
+            pairs.offsets(),
+            &self.in_offsets,
+            &self.incoming,
+        );
+        parallel::gather(
+            &mut self.damping_force,
+            &p.mass,
+            DVec3::ZERO,
+            &self.pair_damping,
             pairs.offsets(),
             &self.in_offsets,
             &self.incoming,
@@ -827,6 +851,7 @@ impl<L: ContactModel> Solver<L> {
                 // The sphere is particle i of the contact: it feels -F n, the wall +F n.
                 let fv = f.total * geo.normal;
                 p.force[q] -= fv;
+                self.damping_force[q] -= f.damping * geo.normal;
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
@@ -900,7 +925,10 @@ impl<L: ContactModel> Solver<L> {
         let dt = self.dt;
         let integrator = self.params.integrator;
         let box_power_before = self.servo_box(dt)?;
+        let (before, after) = ledger::parts(integrator);
         let p = &mut self.particles;
+        let excess_before =
+            ledger::dashpot_excess(before, dt, &self.damping_force, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass);
         parallel::begin_step(
             integrator,
             dt,
@@ -923,11 +951,18 @@ impl<L: ContactModel> Solver<L> {
         self.evaluate_forces(dt)?;
         let p = &mut self.particles;
         parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
+        let excess_after =
+            ledger::dashpot_excess(after, dt, &self.damping_force, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass);
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
-        self.energy.wall_work += 0.5 * dt * (wall_power_before + box_power_before + wall_power_after);
-        self.energy.dissipated +=
-            0.5 * dt * (dissipation_before + self.stats.dissipation) + self.stats.dissipated_work;
+        // Each force booked over the part of the step it kicks, the dashpots at the velocity
+        // the kick moves the particles with (`crate::ledger`, `docs/model.md` section 5).
+        self.energy.wall_work +=
+            dt * (before.weight * (wall_power_before + box_power_before) + after.weight * wall_power_after);
+        self.energy.dissipated += dt
+            * (before.weight * (dissipation_before + excess_before)
+                + after.weight * (self.stats.dissipation + excess_after))
+            + self.stats.dissipated_work;
         self.steps += 1;
         self.update_time_step();
         Ok(())
@@ -952,16 +987,19 @@ fn chunked<L: ContactModel>(
     images: &[Image],
     states: &mut [L::State],
     out: &mut [DVec3],
+    damping: &mut [DVec3],
     results: &mut Vec<ChunkResult>,
 ) {
-    let one = |(c, (s, o)): (usize, (&mut [L::State], &mut [DVec3]))| {
+    let one = |(c, (s, (o, d))): (usize, (&mut [L::State], (&mut [DVec3], &mut [DVec3])))| {
         let r = c * CHUNK..(c * CHUNK + s.len());
-        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, o, r.start)
+        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, o, d, r.start)
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        let chunks = states.par_chunks_mut(CHUNK).zip(out.par_chunks_mut(CHUNK));
+        let chunks = states
+            .par_chunks_mut(CHUNK)
+            .zip(out.par_chunks_mut(CHUNK).zip(damping.par_chunks_mut(CHUNK)));
         chunks.enumerate().map(one).collect_into_vec(results);
     }
     #[cfg(not(feature = "parallel"))]
@@ -970,7 +1008,7 @@ fn chunked<L: ContactModel>(
         results.extend(
             states
                 .chunks_mut(CHUNK)
-                .zip(out.chunks_mut(CHUNK))
+                .zip(out.chunks_mut(CHUNK).zip(damping.chunks_mut(CHUNK)))
                 .enumerate()
                 .map(one),
         );

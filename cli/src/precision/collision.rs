@@ -119,9 +119,11 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
     let deck = Deck::PEER;
     let exact = deck.collision();
     let tc = exact.contact_time_unclipped();
-    let n_phases = if options.quick { 8 } else { 32 };
+    let n_phases = options.phases.map_or(if options.quick { 8 } else { 32 }, |n| n as usize);
     let reps = if options.quick { 5 } else { 41 };
     let ph = phases(n_phases);
+    // The wall time does not depend on the phase count; more phases only sharpen the means.
+    let timed = phases(n_phases.min(32));
     // LAMMPS at the same onset phases: the error is a sawtooth in the phase (the contact lasts
     // a whole number of steps), so a coarser set of phases would not average to the same mean.
     let lammps_ph = ph.clone();
@@ -157,14 +159,14 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
                 point.steps = runs.iter().map(|r| r.1 as f64).sum::<f64>() / runs.len() as f64;
                 let batch = median_time(reps, || {
                     let mut acc = 0.0;
-                    for &p in &ph {
+                    for &p in &timed {
                         acc += collision::collide(&deck, &law, method, dt, p).0.restitution;
                     }
                     acc
                 });
-                point.wall = batch / ph.len() as f64;
+                point.wall = batch / timed.len() as f64;
                 // Side by side: every phase repeated to 256 pairs, as many steps for every method.
-                let batch_phases: Vec<f64> = (0..256).map(|j| ph[j % ph.len()]).collect();
+                let batch_phases: Vec<f64> = (0..256).map(|j| timed[j % timed.len()]).collect();
                 let steps = ((deck.gap(dt, 1.0) / deck.v0 + 1.05 * tc) / dt).ceil() as u64;
                 let batch = median_time(reps.div_ceil(4), || {
                     collision::collide_batch(&deck, &law, method, dt, &batch_phases, steps)
@@ -206,7 +208,8 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
 
     // Report: errors at t_c/74, orders over the four smallest steps, cost against VV.
     println!(
-        "\n## Collision (in.collision), errors at dt = t_c/74 = {:.4e} s",
+        "\n## Collision (in.collision), errors at dt = t_c/74 = {:.4e} s (the unclipped t_c, \
+         also for the clipped runs), means over {n_phases} onset phases",
         tc / PEER_STEPS
     );
     println!(

@@ -61,6 +61,11 @@ pub struct Options {
     /// the same steps and phases.
     #[arg(long, value_name = "FILE")]
     lammps_deck: Option<PathBuf>,
+    /// Onset phases per step of the collision study (the means converge slowly in the
+    /// number of phases: the error is a sawtooth in the phase). Timings use at most 32 of
+    /// them. Default 32, 8 with `--quick`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    phases: Option<u32>,
 }
 
 /// The options are the subcommand's arguments.

@@ -1,0 +1,213 @@
+//! The energy ledger checked against the motion: over a whole damped collision the books
+//! (`kinetic + elastic + dissipated - wall_work`) must hold to second order in `omega dt`
+//! under every integrator (`docs/model.md`, *Time integration*, the energy ledger).
+//!
+//! Each case runs one collision to its end at several steps, with the contact onset at the
+//! same phase of a step, and fits the order of the balance's drift (end minus start, over the
+//! energy scale of the run) with `convergence_order`.
+
+use glam::DVec3;
+use sinterdem::integrate::Integrator;
+use sinterdem::material::{Damping, Stiffness};
+use sinterdem::neighbour::Domain;
+use sinterdem::pair::{DynamicOptions, PairSetup, dynamic};
+use sinterdem::reference::convergence_order;
+use sinterdem::schedule::{Schedule, Sign};
+use sinterdem::solver::{Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
+use sinterdem::{KelvinVoigt, KelvinVoigtParams};
+use std::f64::consts::PI;
+
+const RADIUS: f64 = 1e-3;
+const DENSITY: f64 = 2500.0;
+const STIFFNESS: f64 = 1e4;
+/// Steps per `1/omega` of the swept steps: `omega dt` from 0.04 down to 0.005.
+const OMEGA_DT: [f64; 4] = [0.04, 0.02, 0.01, 0.005];
+
+fn mass() -> f64 {
+    DENSITY * 4.0 / 3.0 * PI * RADIUS.powi(3)
+}
+
+fn law(ratio: f64, no_tension: bool) -> KelvinVoigt {
+    KelvinVoigt::new(KelvinVoigtParams {
+        stiffness: Stiffness::Constant(STIFFNESS),
+        damping: Damping::Ratio(ratio),
+        no_tension,
+    })
+    .expect("valid Kelvin-Voigt parameters")
+}
+
+fn params(integrator: Integrator, dt: f64) -> SolverParams {
+    let mut p = SolverParams::default();
+    p.integrator = integrator;
+    p.time_step = TimeStep::Fixed(dt);
+    p.skin = 0.2 * RADIUS;
+    p
+}
+
+/// The cases: two spheres meeting head on, one sphere on a fixed wall, a wall driven into a
+/// sphere at rest (the wall's work in the books).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Case {
+    Pair,
+    FixedWall,
+    MovingWall,
+}
+
+/// Relative drift of the ledger over one collision run at `omega dt` and the run's energy
+/// scale: `|balance(end) - balance(0)| / max(kinetic + elastic + |wall_work|)`.
+fn solver_drift(case: Case, integrator: Integrator, omega_dt: f64, ratio: f64, no_tension: bool) -> f64 {
+    let m = mass();
+    let v0 = 0.1;
+    let (m_eff, speed) = match case {
+        Case::Pair => (0.5 * m, 2.0 * v0),
+        Case::FixedWall | Case::MovingWall => (m, v0),
+    };
+    let omega = (STIFFNESS / m_eff).sqrt();
+    let dt = omega_dt / omega;
+    // Onset at 0.37 of a step at every dt, so the sweep compares like with like.
+    let gap = 0.37 * speed * dt;
+    let (particles, walls) = match case {
+        Case::Pair => (
+            Particles::new(
+                vec![DVec3::ZERO, DVec3::new(2.0 * RADIUS + gap, 0.0, 0.0)],
+                vec![DVec3::new(v0, 0.0, 0.0), DVec3::new(-v0, 0.0, 0.0)],
+                vec![RADIUS; 2],
+                DENSITY,
+                1.0,
+            ),
+            Vec::new(),
+        ),
+        Case::FixedWall | Case::MovingWall => {
+            let (v, motion) = if case == Case::FixedWall {
+                (-v0, WallMotion::Fixed)
+            } else {
+                (0.0, WallMotion::Velocity(v0))
+            };
+            (
+                Particles::new(
+                    vec![DVec3::new(RADIUS + gap, 0.0, 0.0)],
+                    vec![DVec3::new(v, 0.0, 0.0)],
+                    vec![RADIUS],
+                    DENSITY,
+                    1.0,
+                ),
+                vec![Wall::new(DVec3::ZERO, DVec3::X, motion, 1e-6).unwrap()],
+            )
+        }
+    };
+    let mut solver = Solver::new(
+        law(ratio, no_tension),
+        particles.unwrap(),
+        Domain::unbounded(),
+        walls,
+        params(integrator, dt),
+    )
+    .unwrap();
+    let start = solver.energy().balance();
+    let mut scale: f64 = 0.0;
+    // Three contact times (pi/omega each) cover approach, contact and separation.
+    let steps = (3.0 * PI / omega / dt).ceil() as u64;
+    for _ in 0..steps {
+        solver.step().unwrap();
+        let e = solver.energy();
+        scale = scale.max(e.kinetic + e.elastic + e.wall_work.abs());
+    }
+    assert_eq!(solver.stats().contacts + solver.stats().wall_contacts, 0, "{case:?}: still in contact");
+    (solver.energy().balance() - start).abs() / scale
+}
+
+/// The same for the dynamic two-particle model: a pair released from twice its equilibrium
+/// overlap under a constant load, the load's work `P (u - u0)` in the books; the drift over
+/// the largest kinetic plus elastic energy seen.
+fn pair_drift(integrator: Integrator, omega_dt: f64, ratio: f64) -> f64 {
+    let m_eff = 0.5 * mass();
+    let omega = (STIFFNESS / m_eff).sqrt();
+    let dt = omega_dt / omega;
+    let load = 0.05;
+    let u0 = 2.0 * load / STIFFNESS;
+    let setup = PairSetup {
+        radii: [RADIUS; 2],
+        density: DENSITY,
+        initial_overlap: u0,
+        temperature: Schedule::temperature(293.0).unwrap(),
+        external_force: Schedule::new("external_force", load, Sign::NonNegative).unwrap(),
+    };
+    let options = {
+        let mut o = DynamicOptions::default();
+        o.integrator = integrator;
+        o.time_step = Some(dt);
+        o
+    };
+    let balance = |s: &sinterdem::pair::Sample| {
+        s.kinetic_energy + 0.5 * STIFFNESS * s.overlap * s.overlap + s.dissipated - load * (s.overlap - u0)
+    };
+    let (mut first, mut last, mut scale) = (None, 0.0, 0.0f64);
+    // Ten periods: the oscillation has died out (by exp(-xi omega t) ~ 1e-8), so the end
+    // holds no integrator's bounded energy error (symplectic Euler's `dt/2 k u v` of a
+    // contact still moving), only the drift. A whole number of steps, so every dt ends on a
+    // step of its own.
+    let steps = (20.0 * PI / omega / dt).ceil();
+    dynamic(&setup, &law(ratio, false), &options, steps * dt, |s| {
+        let b = balance(s);
+        first.get_or_insert(b);
+        last = b;
+        scale = scale.max(s.kinetic_energy + 0.5 * STIFFNESS * s.overlap * s.overlap);
+    })
+    .unwrap();
+    (last - first.unwrap()).abs() / scale
+}
+
+fn show(drifts: &[f64]) -> String {
+    drifts.iter().map(|d| format!("{d:.3e}")).collect::<Vec<_>>().join(", ")
+}
+
+fn order_of(f: impl Fn(f64) -> f64) -> (f64, Vec<f64>) {
+    let drifts: Vec<f64> = OMEGA_DT.iter().map(|&w| f(w)).collect();
+    let points: Vec<(f64, f64)> = OMEGA_DT.iter().copied().zip(drifts.iter().copied()).collect();
+    (convergence_order(&points), drifts)
+}
+
+#[test]
+fn solver_ledger_is_second_order_under_every_integrator() {
+    let mut failed = Vec::new();
+    for case in [Case::Pair, Case::FixedWall, Case::MovingWall] {
+        for no_tension in [false, true] {
+            for integrator in Integrator::ALL {
+                let (order, drifts) = order_of(|w| solver_drift(case, integrator, w, 0.3, no_tension));
+                eprintln!("{case:?} no_tension {no_tension} {}: order {order:.3}, drifts {}", integrator.name(), show(&drifts));
+                if !(order >= 1.9) {
+                    failed.push(format!("{case:?} (no_tension {no_tension}) under {}: order {order:.3}", integrator.name()));
+                }
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn pair_dynamic_ledger_is_second_order_under_every_integrator() {
+    let mut failed = Vec::new();
+    for integrator in Integrator::ALL {
+        let (order, drifts) = order_of(|w| pair_drift(integrator, w, 0.3));
+        eprintln!("pair::dynamic {}: order {order:.3}, drifts {}", integrator.name(), show(&drifts));
+        // Symplectic Euler's books of a linear spring-dashpot are exact (round-off) once the
+        // motion has died out; the Verlet schemes keep their second-order offset.
+        if !(order >= 1.9 || drifts.iter().all(|d| *d < 1e-12)) {
+            failed.push(format!("pair::dynamic under {}: order {order:.3}", integrator.name()));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn undamped_collision_books_balance_to_round_off_scale() {
+    // Without a dashpot nothing is dissipated: the drift is the integrator's energy error,
+    // second order too, and the books hold no dissipation.
+    for integrator in Integrator::ALL {
+        let (order, drifts) = order_of(|w| solver_drift(Case::Pair, integrator, w, 0.0, true));
+        assert!(order >= 1.9 || drifts.iter().all(|d| *d < 1e-12), "{}: {order} {drifts:?}", integrator.name());
+    }
+}
+
+#[allow(dead_code)]
+fn _uses(_: SolverError) {}
