@@ -96,11 +96,17 @@ pub(crate) fn dashpot_excess<T: Dot>(
     if part.weight == 0.0 {
         return 0.0;
     }
-    let s = part.offset * dt;
     let mut sum = 0.0;
     for i in 0..damping.len() {
-        let w = v[i] + f[i] * (s * inv_mass[i]);
-        sum += damping[i].dot(v_force[i] - w);
+        sum += damping[i].dot(v_force[i] - kick_velocity(part, dt, v[i], f[i], inv_mass[i]));
     }
     sum
+}
+
+/// The mean velocity `w = v + offset dt f/m` (m/s) over the kick of `part`, from a particle's
+/// velocity `v`, total force `f` and inverse mass `inv_mass` at the evaluation.
+#[must_use]
+#[inline]
+pub(crate) fn kick_velocity<T: Dot>(part: Part, dt: f64, v: T, f: T, inv_mass: f64) -> T {
+    v + f * (part.offset * dt * inv_mass)
 }

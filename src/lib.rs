@@ -44,8 +44,8 @@
 pub mod error;
 pub mod geometry;
 pub mod integrate;
-mod ledger;
 pub mod law;
+mod ledger;
 pub mod material;
 pub mod neighbour;
 pub mod pair;

@@ -244,6 +244,101 @@ impl Monitor {
     }
 }
 
+/// A slow blow-up: the energy ledger's balance drifted beyond its limit.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error(
+    "the energy balance drifted by {drift:.3e} of the run's energy scale (limit {limit:.3e}) \
+     by t = {time:.6e} s with dt = {dt:.6e} s: a slow blow-up or a step too large for the \
+     books; a step that would hold the drift to a tenth of the limit is about {hold_dt:.6e} s"
+)]
+pub struct EnergyDrift {
+    /// `|balance - balance at the start|` over the energy scale of the run.
+    pub drift: f64,
+    /// The limit it passed.
+    pub limit: f64,
+    /// Time in s of the step that passed it.
+    pub time: f64,
+    /// The time step in s that was used.
+    pub dt: f64,
+    /// `dt (limit / (10 drift))^(1/2)` s: the books are second order in the step
+    /// (`docs/model.md`, section 5), so at this step the same run would have drifted a tenth
+    /// of the limit by now (the drift is checked every step, so `drift` is just past `limit`).
+    pub hold_dt: f64,
+}
+
+/// Watches the energy ledger's balance for a slow blow-up: a growth too slow for the force
+/// [`Monitor`] (a mode amplified by a few per cent per step, an artificial energy source).
+///
+/// The drift is `|balance - balance at the first check|` over the run's energy scale, the
+/// largest `kinetic + stored + |potential change| + |work| + dissipated` seen. The books are
+/// second order in `omega dt` under every integrator (about `0.2 (omega dt)^2` of a damped
+/// collision's energy per collision), so a sound run at the automatic step stays far below
+/// [`DriftMonitor::DEFAULT_LIMIT`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftMonitor {
+    limit: f64,
+    start: Option<(f64, f64)>,
+    scale: f64,
+    checks: u64,
+}
+
+impl DriftMonitor {
+    /// The default limit: half the energy scale. A blow-up's energy grows geometrically, so it
+    /// passes any such fraction within a few of its growth times; discretisation drifts of
+    /// sound runs stay orders of magnitude below.
+    pub const DEFAULT_LIMIT: f64 = 0.5;
+
+    /// Checks before the monitor can stop a run. A run starting from rest (a wall driven
+    /// into a packing, a load ramped up) has a vanishing energy scale at first, and the books'
+    /// second-order error of a contact beginning inside a step is then of the scale's order;
+    /// by this many steps later the scale has grown a thousandfold past it.
+    pub const WARM_UP: u64 = 100;
+
+    /// A monitor stopping at a drift of `limit` (a fraction of the energy scale).
+    #[must_use]
+    pub fn new(limit: f64) -> Self {
+        Self {
+            limit,
+            start: None,
+            scale: 0.0,
+            checks: 0,
+        }
+    }
+
+    /// Checks the books after a step: `balance` (J) the ledger's balance, `magnitude` (J) the
+    /// energies held and moved (kinetic + stored + |work| + dissipated), `potential` (J) the
+    /// potential energy (its change from the first check counts in the scale).
+    ///
+    /// # Errors
+    /// The relative drift, when it exceeds the limit.
+    pub fn check(&mut self, balance: f64, magnitude: f64, potential: f64) -> Result<(), f64> {
+        let (b0, p0) = *self.start.get_or_insert((balance, potential));
+        self.scale = self.scale.max(magnitude + (potential - p0).abs());
+        // What round-off alone leaves in a sum of terms this large is not a drift.
+        let noise = 1e3 * f64::EPSILON * (b0.abs() + balance.abs() + potential.abs() + p0.abs() + magnitude);
+        let drift = ((balance - b0).abs() - noise).max(0.0) / self.scale;
+        self.checks += 1;
+        // A scale of 0 (nothing moving yet) gives NaN: not a drift.
+        if drift > self.limit && self.checks > Self::WARM_UP {
+            Err(drift)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The [`EnergyDrift`] for a drift `drift` seen at `time` with step `dt`.
+    #[must_use]
+    pub fn error(&self, drift: f64, time: f64, dt: f64) -> EnergyDrift {
+        EnergyDrift {
+            drift,
+            limit: self.limit,
+            time,
+            dt,
+            hold_dt: dt * (0.1 * self.limit / drift).sqrt(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

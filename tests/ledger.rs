@@ -14,6 +14,7 @@ use sinterdem::pair::{DynamicOptions, PairSetup, dynamic};
 use sinterdem::reference::convergence_order;
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::{Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
+use sinterdem::stability::{DriftMonitor, oscillator_critical_step};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 use std::f64::consts::PI;
 
@@ -112,7 +113,11 @@ fn solver_drift(case: Case, integrator: Integrator, omega_dt: f64, ratio: f64, n
         let e = solver.energy();
         scale = scale.max(e.kinetic + e.elastic + e.wall_work.abs());
     }
-    assert_eq!(solver.stats().contacts + solver.stats().wall_contacts, 0, "{case:?}: still in contact");
+    assert_eq!(
+        solver.stats().contacts + solver.stats().wall_contacts,
+        0,
+        "{case:?}: still in contact"
+    );
     (solver.energy().balance() - start).abs() / scale
 }
 
@@ -158,7 +163,11 @@ fn pair_drift(integrator: Integrator, omega_dt: f64, ratio: f64) -> f64 {
 }
 
 fn show(drifts: &[f64]) -> String {
-    drifts.iter().map(|d| format!("{d:.3e}")).collect::<Vec<_>>().join(", ")
+    drifts
+        .iter()
+        .map(|d| format!("{d:.3e}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn order_of(f: impl Fn(f64) -> f64) -> (f64, Vec<f64>) {
@@ -174,9 +183,16 @@ fn solver_ledger_is_second_order_under_every_integrator() {
         for no_tension in [false, true] {
             for integrator in Integrator::ALL {
                 let (order, drifts) = order_of(|w| solver_drift(case, integrator, w, 0.3, no_tension));
-                eprintln!("{case:?} no_tension {no_tension} {}: order {order:.3}, drifts {}", integrator.name(), show(&drifts));
+                eprintln!(
+                    "{case:?} no_tension {no_tension} {}: order {order:.3}, drifts {}",
+                    integrator.name(),
+                    show(&drifts)
+                );
                 if !(order >= 1.9) {
-                    failed.push(format!("{case:?} (no_tension {no_tension}) under {}: order {order:.3}", integrator.name()));
+                    failed.push(format!(
+                        "{case:?} (no_tension {no_tension}) under {}: order {order:.3}",
+                        integrator.name()
+                    ));
                 }
             }
         }
@@ -189,11 +205,18 @@ fn pair_dynamic_ledger_is_second_order_under_every_integrator() {
     let mut failed = Vec::new();
     for integrator in Integrator::ALL {
         let (order, drifts) = order_of(|w| pair_drift(integrator, w, 0.3));
-        eprintln!("pair::dynamic {}: order {order:.3}, drifts {}", integrator.name(), show(&drifts));
+        eprintln!(
+            "pair::dynamic {}: order {order:.3}, drifts {}",
+            integrator.name(),
+            show(&drifts)
+        );
         // Symplectic Euler's books of a linear spring-dashpot are exact (round-off) once the
         // motion has died out; the Verlet schemes keep their second-order offset.
         if !(order >= 1.9 || drifts.iter().all(|d| *d < 1e-12)) {
-            failed.push(format!("pair::dynamic under {}: order {order:.3}", integrator.name()));
+            failed.push(format!(
+                "pair::dynamic under {}: order {order:.3}",
+                integrator.name()
+            ));
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
@@ -205,9 +228,143 @@ fn undamped_collision_books_balance_to_round_off_scale() {
     // second order too, and the books hold no dissipation.
     for integrator in Integrator::ALL {
         let (order, drifts) = order_of(|w| solver_drift(Case::Pair, integrator, w, 0.0, true));
-        assert!(order >= 1.9 || drifts.iter().all(|d| *d < 1e-12), "{}: {order} {drifts:?}", integrator.name());
+        assert!(
+            order >= 1.9 || drifts.iter().all(|d| *d < 1e-12),
+            "{}: {order} {drifts:?}",
+            integrator.name()
+        );
     }
 }
 
-#[allow(dead_code)]
-fn _uses(_: SolverError) {}
+/// A spring with an anti-dashpot, `F = k u - c v`, that books no dissipation: energy comes
+/// from nowhere, by `exp(2 xi omega t)`, far too slowly for the force monitor (a factor 1000
+/// within four steps) to see.
+#[derive(Debug, Clone)]
+struct Pump {
+    k: f64,
+    c: f64,
+}
+
+impl sinterdem::ContactModel for Pump {
+    type State = ();
+
+    fn name(&self) -> &'static str {
+        "pump"
+    }
+
+    fn evaluate(
+        &self,
+        kin: &sinterdem::Kinematics,
+        _: &mut (),
+        _: &sinterdem::law::Step,
+    ) -> sinterdem::law::ContactForce {
+        if !kin.in_contact() {
+            return sinterdem::law::ContactForce::ZERO;
+        }
+        let elastic = self.k * kin.overlap;
+        sinterdem::law::ContactForce {
+            total: elastic - self.c * kin.normal_velocity,
+            elastic,
+            stiffness: self.k,
+            ..Default::default()
+        }
+    }
+}
+
+/// The pump between a sphere and a wall, starting at rest in an overlap; `limit` the drift
+/// limit. Returns the error that stopped it, if any, and the steps taken.
+fn pumped(limit: Option<f64>) -> (Option<SolverError>, u64) {
+    let m = mass();
+    let omega = (STIFFNESS / m).sqrt();
+    let dt = 0.01 / omega;
+    let law = Pump {
+        k: STIFFNESS,
+        c: 2.0 * 0.3 * (STIFFNESS * m).sqrt(),
+    };
+    let particles = Particles::new(
+        vec![DVec3::new(RADIUS - 1e-6, 0.0, 0.0)],
+        vec![DVec3::ZERO],
+        vec![RADIUS],
+        DENSITY,
+        1.0,
+    )
+    .unwrap();
+    let wall = Wall::new(DVec3::ZERO, DVec3::X, WallMotion::Fixed, 1e-6).unwrap();
+    let mut p = params(Integrator::PredictedVerlet, dt);
+    p.energy_drift_limit = limit;
+    let mut solver = Solver::new(law, particles, Domain::unbounded(), vec![wall], p).unwrap();
+    // Half a period: the sphere leaves the wall after a quarter, with its energy pumped up by
+    // exp(0.3 pi) = 2.6.
+    for _ in 0..(PI / omega / dt) as u64 {
+        if let Err(e) = solver.step() {
+            return (Some(e), solver.steps());
+        }
+    }
+    (None, solver.steps())
+}
+
+#[test]
+fn a_slow_blow_up_stops_the_run_with_the_drift_and_a_smaller_step() {
+    let (error, steps) = pumped(Some(DriftMonitor::DEFAULT_LIMIT));
+    let Some(SolverError::Drift(d)) = error else {
+        panic!("no drift error after {steps} steps: {error:?}");
+    };
+    assert!(d.drift > d.limit && d.limit == 0.5, "{d:?}");
+    assert!(d.hold_dt < d.dt && d.hold_dt > 0.0, "{d:?}");
+    let message = d.to_string();
+    assert!(
+        message.contains("drifted by") && message.contains(&format!("{:.6e}", d.hold_dt)),
+        "{message}"
+    );
+    // Switched off, the same run goes on to its end.
+    let (error, _) = pumped(None);
+    assert!(error.is_none(), "{error:?}");
+}
+
+#[test]
+fn sound_collisions_stay_below_the_default_limit() {
+    // Every integrator at the automatic step (half its critical step on this contact): the
+    // books drift (second order, about 0.1 of the collision's energy there) but the monitor
+    // does not stop the run (solver_drift unwraps every step).
+    let (m, xi) = (0.5 * mass(), 0.3);
+    let c = 2.0 * xi * (STIFFNESS * m).sqrt();
+    for integrator in Integrator::ALL {
+        let omega_dt = 0.5 * oscillator_critical_step(integrator, STIFFNESS, c, m) * (STIFFNESS / m).sqrt();
+        for case in [Case::Pair, Case::FixedWall, Case::MovingWall] {
+            let d = solver_drift(case, integrator, omega_dt, xi, true);
+            eprintln!(
+                "{case:?} {} at omega dt = {omega_dt:.3}: drift {d:.3e}",
+                integrator.name()
+            );
+            assert!(
+                d < 0.5 * DriftMonitor::DEFAULT_LIMIT,
+                "{case:?} {}: {d}",
+                integrator.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_slow_blow_up_stops_the_pair_model() {
+    let setup = PairSetup {
+        radii: [RADIUS; 2],
+        density: DENSITY,
+        initial_overlap: 2e-6,
+        temperature: Schedule::temperature(293.0).unwrap(),
+        external_force: Schedule::new("external_force", 0.01, Sign::NonNegative).unwrap(),
+    };
+    let m_eff = 0.5 * mass();
+    let omega = (STIFFNESS / m_eff).sqrt();
+    let law = Pump {
+        k: STIFFNESS,
+        c: 2.0 * 0.05 * (STIFFNESS * m_eff).sqrt(),
+    };
+    let mut options = DynamicOptions::default();
+    options.time_step = Some(0.01 / omega);
+    let result = dynamic(&setup, &law, &options, 200.0 / omega, |_| {});
+    assert!(
+        matches!(result, Err(sinterdem::pair::PairError::Drift(_))),
+        "{result:?}"
+    );
+}

@@ -5,7 +5,7 @@ use crate::error::{ParameterError, positive};
 use crate::integrate::Integrator;
 use crate::law::{ContactModel, Step};
 use crate::ledger;
-use crate::stability::{Instability, Monitor, contact_critical_step};
+use crate::stability::{DriftMonitor, Instability, Monitor, contact_critical_step};
 
 /// How the dynamic model integrates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,6 +131,15 @@ pub fn dynamic<L: ContactModel>(
     let mut monitor = Monitor::new(force.total.abs().max(load0).max(force.driving).max(1e-300));
     let mut critical = contact_critical_step(law, integrator, &kin, &force);
     let (mut t, mut steps, mut dissipated) = (0.0, 0u64, 0.0);
+    // The slow-blow-up check of the books (`DriftMonitor::DEFAULT_LIMIT`), the load's work in
+    // them; its power at the kick velocities of `crate::ledger`.
+    let mut drift = DriftMonitor::new(DriftMonitor::DEFAULT_LIMIT);
+    let _ = drift.check(law.stored_energy(&kin, &state, &force), 0.0, 0.0);
+    let (mut load_work, mut load_now) = (0.0, load0);
+    let load_power = |part, dt, load: f64, v: &[f64; 2], f: &[f64; 2]| {
+        let w = |i: usize| ledger::kick_velocity(part, dt, v[i], f[i], inv_mass[i]);
+        load * (w(0) - w(1))
+    };
     let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0_f64);
     let mut max_kinetic_ratio: f64 = 0.0;
     while t < end_time {
@@ -146,8 +155,9 @@ pub fn dynamic<L: ContactModel>(
         // dashpot at the velocity the kick moves the particles with.
         let (before, after) = ledger::parts(integrator);
         let damping = [-force.damping, force.damping];
-        let booked_before = force.dissipation
-            + ledger::dashpot_excess(before, dt, &damping, &v_force, &v, &f, &inv_mass);
+        let booked_before =
+            force.dissipation + ledger::dashpot_excess(before, dt, &damping, &v_force, &v, &f, &inv_mass);
+        let load_before = load_power(before, dt, load_now, &v, &f);
         integrator.begin_step(dt, &mut x, &mut v, &f, &inv_mass, &mut v_force);
         t += dt;
         let u = contact_distance - (x[1] - x[0]);
@@ -179,14 +189,21 @@ pub fn dynamic<L: ContactModel>(
         dt_min = dt_min.min(dt);
         dt_max = dt_max.max(dt);
         let damping = [-force.damping, force.damping];
-        let booked_after = force.dissipation
-            + ledger::dashpot_excess(after, dt, &damping, &v_force, &v, &f, &inv_mass);
+        let booked_after =
+            force.dissipation + ledger::dashpot_excess(after, dt, &damping, &v_force, &v, &f, &inv_mass);
         dissipated +=
             dt * (before.weight * booked_before + after.weight * booked_after) + force.dissipated_work;
+        load_work += dt * (before.weight * load_before + after.weight * load_power(after, dt, load, &v, &f));
+        load_now = load;
+        let stored = law.stored_energy(&kin, &state, &force);
         let kinetic = 0.5 * (masses[0] * v[0] * v[0] + masses[1] * v[1] * v[1]);
-        let elastic = law.stored_energy(&kin, &state, &force);
-        if t > 0.1 * end_time && elastic > 0.0 {
-            max_kinetic_ratio = max_kinetic_ratio.max(kinetic / elastic);
+        let balance = kinetic + stored + dissipated - load_work;
+        let magnitude = kinetic + stored + dissipated.abs() + load_work.abs();
+        if let Err(d) = drift.check(balance, magnitude, 0.0) {
+            return Err(drift.error(d, t, dt).into());
+        }
+        if t > 0.1 * end_time && stored > 0.0 {
+            max_kinetic_ratio = max_kinetic_ratio.max(kinetic / stored);
         }
         sample = Sample::new(law, &kin, &state, force, &step);
         sample.external_force = load;

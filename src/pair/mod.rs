@@ -154,6 +154,11 @@ pub enum PairError {
     /// The dynamic run blew up.
     #[error(transparent)]
     Unstable(#[from] Instability),
+    /// The dynamic run's energy books drifted beyond
+    /// [`DriftMonitor::DEFAULT_LIMIT`](crate::stability::DriftMonitor::DEFAULT_LIMIT): a slow
+    /// blow-up.
+    #[error(transparent)]
+    Drift(#[from] crate::stability::EnergyDrift),
     /// The quasi-static model found no force balance, or its step fell below the round-off
     /// level of the time.
     #[error("quasi-static model failed at t = {time:e} s: {reason}")]

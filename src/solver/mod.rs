@@ -44,7 +44,7 @@ use crate::law::{ContactModel, Step};
 use crate::ledger;
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::{Schedule, ScheduleSpec};
-use crate::stability::{Instability, Symptom, contact_critical_step};
+use crate::stability::{DriftMonitor, EnergyDrift, Instability, Symptom, contact_critical_step};
 use glam::DVec3;
 use thiserror::Error;
 
@@ -99,6 +99,9 @@ pub struct SolverParams {
     pub temperature: Schedule,
     /// A stress-controlled periodic box (`None`: the domain stays as given).
     pub box_control: Option<BoxServo>,
+    /// The energy drift that stops a run ([`DriftMonitor`]): a fraction of the run's energy
+    /// scale, `None` to switch the check off. [`DriftMonitor::DEFAULT_LIMIT`] by default.
+    pub energy_drift_limit: Option<f64>,
 }
 
 impl Default for SolverParams {
@@ -118,6 +121,7 @@ impl Default for SolverParams {
             temperature: Schedule::try_from(ScheduleSpec::Constant(293.15))
                 .expect("a finite constant is a valid schedule"),
             box_control: None,
+            energy_drift_limit: Some(DriftMonitor::DEFAULT_LIMIT),
         }
     }
 }
@@ -166,6 +170,9 @@ pub enum SolverError {
     /// The run blew up.
     #[error(transparent)]
     Unstable(#[from] Instability),
+    /// The energy ledger drifted beyond [`SolverParams::energy_drift_limit`]: a slow blow-up.
+    #[error(transparent)]
+    Drift(#[from] EnergyDrift),
 }
 
 /// The energy ledger of a run, in J.
@@ -268,6 +275,7 @@ pub struct Solver<L: ContactModel> {
     strain_rate: f64,
     stats: ContactStats,
     energy: Energy,
+    drift: Option<DriftMonitor>,
     chunk_results: Vec<ChunkResult>,
     in_offsets: Vec<u32>,
     incoming: Vec<u32>,
@@ -437,7 +445,15 @@ impl<L: ContactModel> Solver<L> {
                 .into());
             }
         }
+        if let Some(limit) = params.energy_drift_limit {
+            positive(
+                "energy_drift_limit",
+                limit,
+                "a finite fraction > 0 of the energy scale",
+            )?;
+        }
         let list = VerletList::new(params.skin)?;
+        let drift = params.energy_drift_limit.map(DriftMonitor::new);
         let n = particles.len();
         let mut solver = Self {
             law,
@@ -458,6 +474,7 @@ impl<L: ContactModel> Solver<L> {
             strain_rate: 0.0,
             stats: ContactStats::EMPTY,
             energy: Energy::default(),
+            drift,
             chunk_results: Vec::new(),
             in_offsets: Vec::new(),
             incoming: Vec::new(),
@@ -486,6 +503,8 @@ impl<L: ContactModel> Solver<L> {
         solver.states.clear();
         solver.rebuild()?;
         solver.evaluate_forces(dt)?;
+        // The books' starting balance.
+        solver.check_drift(dt)?;
         solver.update_time_step();
         Ok(solver)
     }
@@ -907,6 +926,18 @@ impl<L: ContactModel> Solver<L> {
         Ok(power)
     }
 
+    /// The slow-blow-up check of the books after a step of `dt`.
+    fn check_drift(&mut self, dt: f64) -> Result<(), EnergyDrift> {
+        let Some(mut monitor) = self.drift else {
+            return Ok(());
+        };
+        let e = self.energy();
+        let magnitude = e.kinetic + e.elastic + e.wall_work.abs() + e.dissipated.abs();
+        let checked = monitor.check(e.balance(), magnitude, e.potential);
+        self.drift = Some(monitor);
+        checked.map_err(|drift| monitor.error(drift, self.time, dt))
+    }
+
     fn update_time_step(&mut self) {
         if let TimeStep::Auto { safety, max } = self.params.time_step {
             let c = self.stats.critical_step;
@@ -927,8 +958,15 @@ impl<L: ContactModel> Solver<L> {
         let box_power_before = self.servo_box(dt)?;
         let (before, after) = ledger::parts(integrator);
         let p = &mut self.particles;
-        let excess_before =
-            ledger::dashpot_excess(before, dt, &self.damping_force, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass);
+        let excess_before = ledger::dashpot_excess(
+            before,
+            dt,
+            &self.damping_force,
+            &p.force_velocity,
+            &p.velocity,
+            &p.force,
+            &p.inv_mass,
+        );
         parallel::begin_step(
             integrator,
             dt,
@@ -951,8 +989,15 @@ impl<L: ContactModel> Solver<L> {
         self.evaluate_forces(dt)?;
         let p = &mut self.particles;
         parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
-        let excess_after =
-            ledger::dashpot_excess(after, dt, &self.damping_force, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass);
+        let excess_after = ledger::dashpot_excess(
+            after,
+            dt,
+            &self.damping_force,
+            &p.force_velocity,
+            &p.velocity,
+            &p.force,
+            &p.inv_mass,
+        );
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
         // Each force booked over the part of the step it kicks, the dashpots at the velocity
@@ -964,6 +1009,7 @@ impl<L: ContactModel> Solver<L> {
                 + after.weight * (self.stats.dissipation + excess_after))
             + self.stats.dissipated_work;
         self.steps += 1;
+        self.check_drift(dt)?;
         self.update_time_step();
         Ok(())
     }

@@ -85,6 +85,11 @@ pub struct NumericsTable {
     pub mass_scaling: f64,
     /// `skin` of the neighbour list, m; `0.2 r_max` when absent.
     pub skin: Option<f64>,
+    /// `energy_drift_limit`: the drift of the energy books, as a fraction of the run's energy
+    /// scale, that stops the run as a slow blow-up; 0 switches the check off;
+    /// [`DriftMonitor::DEFAULT_LIMIT`](crate::stability::DriftMonitor::DEFAULT_LIMIT) when
+    /// absent.
+    pub energy_drift_limit: Option<f64>,
 }
 
 impl Default for NumericsTable {
@@ -97,6 +102,7 @@ impl Default for NumericsTable {
             max_time_step: 1.0,
             mass_scaling: 1.0,
             skin: None,
+            energy_drift_limit: None,
         }
     }
 }
@@ -169,6 +175,8 @@ pub struct Scene {
     pub time_step: TimeStep,
     /// Factor on every mass.
     pub mass_scaling: f64,
+    /// The energy drift that stops the run ([`SolverParams::energy_drift_limit`]).
+    pub energy_drift_limit: Option<f64>,
     /// Neighbour-list skin, m.
     pub skin: f64,
     /// Where the scene's directory goes.
@@ -214,6 +222,7 @@ impl Scene {
         p.gravity = self.gravity;
         p.temperature = self.temperature.clone();
         p.box_control = self.box_control.clone();
+        p.energy_drift_limit = self.energy_drift_limit;
         p
     }
 }
@@ -304,6 +313,17 @@ impl SceneSpec {
             }
         };
         let mass_scaling = n.mass_scaling;
+        let energy_drift_limit = match n.energy_drift_limit {
+            None => Some(crate::stability::DriftMonitor::DEFAULT_LIMIT),
+            Some(0.0) => None,
+            Some(l) => Some(check(
+                "numerics",
+                "energy_drift_limit",
+                l,
+                |v| v > 0.0,
+                "a finite fraction > 0 of the energy scale (0: no check)",
+            )?),
+        };
         let r_max = packing.sizes.max_radius();
         let skin = match n.skin {
             Some(s) => check(
@@ -358,6 +378,7 @@ impl SceneSpec {
             integrator,
             time_step,
             mass_scaling,
+            energy_drift_limit,
             skin,
             directory: o.directory.clone().unwrap_or_else(|| PathBuf::from("results")),
             series_interval,

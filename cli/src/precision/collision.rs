@@ -119,7 +119,9 @@ pub fn collision_study(options: &Options) -> anyhow::Result<()> {
     let deck = Deck::PEER;
     let exact = deck.collision();
     let tc = exact.contact_time_unclipped();
-    let n_phases = options.phases.map_or(if options.quick { 8 } else { 32 }, |n| n as usize);
+    let n_phases = options
+        .phases
+        .map_or(if options.quick { 8 } else { 32 }, |n| n as usize);
     let reps = if options.quick { 5 } else { 41 };
     let ph = phases(n_phases);
     // The wall time does not depend on the phase count; more phases only sharpen the means.
