@@ -110,3 +110,18 @@ pub(crate) fn dashpot_excess<T: Dot>(
 pub(crate) fn kick_velocity<T: Dot>(part: Part, dt: f64, v: T, f: T, inv_mass: f64) -> T {
     v + f * (part.offset * dt * inv_mass)
 }
+
+/// `sum_i G_i . w_i`: the power (W) of the force parts `g` on the particles moving at their
+/// kick velocities `w = v + offset dt f/m` (the driving forces' work, booked with no law-side
+/// energy of their own).
+#[must_use]
+pub(crate) fn force_power<T: Dot>(part: Part, dt: f64, g: &[T], v: &[T], f: &[T], inv_mass: &[f64]) -> f64 {
+    if part.weight == 0.0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for i in 0..g.len() {
+        sum += g[i].dot(kick_velocity(part, dt, v[i], f[i], inv_mass[i]));
+    }
+    sum
+}

@@ -203,8 +203,8 @@ impl Integrator {
 /// overlap (m), `v` the approach-positive normal velocity (m/s).
 ///
 /// Measured on the two-sphere collision of the LAMMPS reference deck (`docs/accuracy.md`): the
-/// restitution error at `dt = t_c/74` (mean over onset phases) falls from -0.35 % (velocity
-/// Verlet, LAMMPS ordering) and -0.075 % (predicted Verlet) to +0.015 % (+0.007 % with the
+/// restitution error at `dt = t_c/74` (mean over 4096 onset phases) falls from -0.377 % (velocity
+/// Verlet, LAMMPS ordering) and -0.082 % (predicted Verlet) to +0.015 % (+0.007 % with the
 /// clip), second order, and the worst onset phase from 1.1 % to 0.024 %.
 ///
 /// ```

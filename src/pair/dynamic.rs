@@ -157,7 +157,8 @@ pub fn dynamic<L: ContactModel>(
         let damping = [-force.damping, force.damping];
         let booked_before =
             force.dissipation + ledger::dashpot_excess(before, dt, &damping, &v_force, &v, &f, &inv_mass);
-        let load_before = load_power(before, dt, load_now, &v, &f);
+        // The driving force acts like the load (both pull the particles together).
+        let load_before = load_power(before, dt, load_now + force.driving, &v, &f);
         integrator.begin_step(dt, &mut x, &mut v, &f, &inv_mass, &mut v_force);
         t += dt;
         let u = contact_distance - (x[1] - x[0]);
@@ -193,7 +194,9 @@ pub fn dynamic<L: ContactModel>(
             force.dissipation + ledger::dashpot_excess(after, dt, &damping, &v_force, &v, &f, &inv_mass);
         dissipated +=
             dt * (before.weight * booked_before + after.weight * booked_after) + force.dissipated_work;
-        load_work += dt * (before.weight * load_before + after.weight * load_power(after, dt, load, &v, &f));
+        load_work += dt
+            * (before.weight * load_before
+                + after.weight * load_power(after, dt, load + force.driving, &v, &f));
         load_now = load;
         let stored = law.stored_energy(&kin, &state, &force);
         let kinetic = 0.5 * (masses[0] * v[0] * v[0] + masses[1] * v[1] * v[1]);

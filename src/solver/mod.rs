@@ -190,14 +190,19 @@ pub struct Energy {
     pub dissipated: f64,
     /// Work done on the particles by the walls so far, and by a [`BoxServo`] on the contacts.
     pub wall_work: f64,
+    /// Work done so far by the contacts' driving forces
+    /// ([`ContactForce::driving`](crate::law::ContactForce::driving), the sintering force): the
+    /// surface energy they released.
+    pub driving_work: f64,
 }
 
 impl Energy {
-    /// `kinetic + elastic + potential + dissipated - wall_work`: constant in an exact
-    /// integration.
+    /// `kinetic + elastic + potential + dissipated - wall_work - driving_work`: constant in an
+    /// exact integration, and to second order in the step in the solver's books
+    /// (`docs/model.md` section 5.1).
     #[must_use]
     pub fn balance(&self) -> f64 {
-        self.kinetic + self.elastic + self.potential + self.dissipated - self.wall_work
+        self.kinetic + self.elastic + self.potential + self.dissipated - self.wall_work - self.driving_work
     }
 }
 
@@ -223,6 +228,9 @@ pub struct ContactStats {
     /// pairs (normal force compression positive times centre distance), J; wall contacts
     /// not included. [`Solver::mean_stress`] divides it by three times the volume.
     pub virial: f64,
+    /// `sum_k F_s,k |d_k|`, the driving forces' part of the virial (sign apart), J: the box
+    /// servo's strain rate times it is their power through the box.
+    pub driving_virial: f64,
 }
 
 impl ContactStats {
@@ -235,6 +243,7 @@ impl ContactStats {
         self.elastic += o.elastic;
         self.critical_step = self.critical_step.min(o.critical_step);
         self.virial += o.virial;
+        self.driving_virial += o.driving_virial;
     }
 
     const EMPTY: Self = Self {
@@ -246,6 +255,7 @@ impl ContactStats {
         elastic: 0.0,
         critical_step: f64::INFINITY,
         virial: 0.0,
+        driving_virial: 0.0,
     };
 }
 
@@ -267,6 +277,11 @@ pub struct Solver<L: ContactModel> {
     /// The dashpot forces on each particle from the last evaluation, for the books
     /// ([`crate::ledger`]).
     damping_force: Vec<DVec3>,
+    /// The driving part ([`ContactForce::driving`](crate::law::ContactForce::driving)) of each
+    /// pair's force on `j`, per particle, and per wall on its spheres, for the books.
+    pair_driving: Vec<DVec3>,
+    driving_force: Vec<DVec3>,
+    wall_driving: Vec<DVec3>,
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
@@ -307,7 +322,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
         images: &[Image],
         states: &mut [L::State],
         out: &mut [DVec3],
-        damping: &mut [DVec3],
+        (damping, driving): (&mut [DVec3], &mut [DVec3]),
         first: usize,
     ) -> (ContactStats, Option<(usize, Kinematics, Symptom)>) {
         let mut s = ContactStats::EMPTY;
@@ -316,8 +331,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             .zip(j)
             .zip(images)
             .zip(states.iter_mut())
-            .zip(out.iter_mut().zip(damping.iter_mut()));
-        for (k, ((((&a, &b), &image), state), (out, damping))) in pairs.enumerate() {
+            .zip(out.iter_mut().zip(damping.iter_mut().zip(driving.iter_mut())));
+        for (k, ((((&a, &b), &image), state), (out, (damping, driving)))) in pairs.enumerate() {
             let (a, b) = (a as usize, b as usize);
             let xb = if image.is_zero() {
                 self.x[b]
@@ -332,6 +347,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 *state = L::State::default();
                 *out = DVec3::ZERO;
                 *damping = DVec3::ZERO;
+                *driving = DVec3::ZERO;
                 continue;
             }
             let dist = dist2.sqrt();
@@ -340,6 +356,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 *state = L::State::default();
                 *out = DVec3::ZERO;
                 *damping = DVec3::ZERO;
+                *driving = DVec3::ZERO;
                 continue;
             }
             let n = if dist > 0.0 { d / dist } else { DVec3::X };
@@ -368,12 +385,14 @@ impl<L: ContactModel> PairInputs<'_, L> {
             }
             *out = f.total * n;
             *damping = f.damping * n;
+            *driving = -f.driving * n;
             s.contacts += 1;
             s.dissipation += f.dissipation;
             s.dissipated_work += f.dissipated_work;
             s.elastic += self.law.stored_energy(&kin, state, &f);
             s.neck_sum += self.law.neck_radius(&kin, state);
             s.virial += f.total * dist;
+            s.driving_virial += f.driving * dist;
             if self.auto_step {
                 s.critical_step =
                     s.critical_step
@@ -458,6 +477,7 @@ impl<L: ContactModel> Solver<L> {
         let mut solver = Self {
             law,
             wall_states: vec![vec![L::State::default(); n]; walls.len()],
+            wall_driving: vec![DVec3::ZERO; walls.len()],
             particles,
             domain,
             walls,
@@ -468,6 +488,8 @@ impl<L: ContactModel> Solver<L> {
             pair_force: Vec::new(),
             pair_damping: Vec::new(),
             damping_force: vec![DVec3::ZERO; n],
+            pair_driving: Vec::new(),
+            driving_force: vec![DVec3::ZERO; n],
             time: 0.0,
             dt,
             steps: 0,
@@ -769,6 +791,7 @@ impl<L: ContactModel> Solver<L> {
         core::mem::swap(&mut self.states, &mut self.spare_states);
         self.pair_force.resize(self.list.pairs().len(), DVec3::ZERO);
         self.pair_damping.resize(self.list.pairs().len(), DVec3::ZERO);
+        self.pair_driving.resize(self.list.pairs().len(), DVec3::ZERO);
         parallel::transpose(
             self.particles.len(),
             self.list.pairs().j(),
@@ -805,7 +828,7 @@ impl<L: ContactModel> Solver<L> {
             pim,
             &mut self.states,
             &mut self.pair_force,
-            &mut self.pair_damping,
+            (&mut self.pair_damping, &mut self.pair_driving),
             &mut self.chunk_results,
         );
         let mut stats = ContactStats::EMPTY;
@@ -833,8 +856,23 @@ impl<L: ContactModel> Solver<L> {
             &self.in_offsets,
             &self.incoming,
         );
-        for (w_index, (w, states)) in self.walls.iter_mut().zip(&mut self.wall_states).enumerate() {
+        parallel::gather(
+            &mut self.driving_force,
+            &p.mass,
+            DVec3::ZERO,
+            &self.pair_driving,
+            pairs.offsets(),
+            &self.in_offsets,
+            &self.incoming,
+        );
+        let walls = self
+            .walls
+            .iter_mut()
+            .zip(&mut self.wall_states)
+            .zip(&mut self.wall_driving);
+        for (w_index, ((w, states), w_driving)) in walls.enumerate() {
             w.force = DVec3::ZERO;
+            *w_driving = DVec3::ZERO;
             let wall_velocity = w.velocity();
             for (q, state) in states.iter_mut().enumerate() {
                 let sphere = Sphere {
@@ -871,6 +909,8 @@ impl<L: ContactModel> Solver<L> {
                 let fv = f.total * geo.normal;
                 p.force[q] -= fv;
                 self.damping_force[q] -= f.damping * geo.normal;
+                self.driving_force[q] += f.driving * geo.normal;
+                *w_driving += f.driving * geo.normal;
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
@@ -967,6 +1007,14 @@ impl<L: ContactModel> Solver<L> {
             &p.force,
             &p.inv_mass,
         );
+        let mut driving_before = ledger::force_power(
+            before,
+            dt,
+            &self.driving_force,
+            &p.velocity,
+            &p.force,
+            &p.inv_mass,
+        ) - self.strain_rate * self.stats.driving_virial;
         parallel::begin_step(
             integrator,
             dt,
@@ -977,9 +1025,10 @@ impl<L: ContactModel> Solver<L> {
             &mut p.force_velocity,
         );
         let mut wall_power_before = 0.0;
-        for w in &mut self.walls {
+        for (w, g) in self.walls.iter_mut().zip(&self.wall_driving) {
             w.advance(self.time, dt);
             wall_power_before += -w.force.dot(w.velocity());
+            driving_before -= g.dot(w.velocity());
         }
         self.time += dt;
         if self.list.needs_rebuild(&self.domain, &self.particles.position) {
@@ -1000,6 +1049,16 @@ impl<L: ContactModel> Solver<L> {
         );
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
+        let driving_after =
+            ledger::force_power(after, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
+                - self
+                    .walls
+                    .iter()
+                    .zip(&self.wall_driving)
+                    .map(|(w, g)| g.dot(w.velocity()))
+                    .sum::<f64>()
+                - self.strain_rate * self.stats.driving_virial;
+        self.energy.driving_work += dt * (before.weight * driving_before + after.weight * driving_after);
         // Each force booked over the part of the step it kicks, the dashpots at the velocity
         // the kick moves the particles with (`crate::ledger`, `docs/model.md` section 5).
         self.energy.wall_work +=
@@ -1033,19 +1092,29 @@ fn chunked<L: ContactModel>(
     images: &[Image],
     states: &mut [L::State],
     out: &mut [DVec3],
-    damping: &mut [DVec3],
+    (damping, driving): (&mut [DVec3], &mut [DVec3]),
     results: &mut Vec<ChunkResult>,
 ) {
-    let one = |(c, (s, (o, d))): (usize, (&mut [L::State], (&mut [DVec3], &mut [DVec3])))| {
+    type Outs<'a> = (&'a mut [DVec3], (&'a mut [DVec3], &'a mut [DVec3]));
+    let one = |(c, (s, (o, ledger))): (usize, (&mut [L::State], Outs<'_>))| {
         let r = c * CHUNK..(c * CHUNK + s.len());
-        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, o, d, r.start)
+        inputs.chunk(
+            &i[r.clone()],
+            &j[r.clone()],
+            &images[r.clone()],
+            s,
+            o,
+            ledger,
+            r.start,
+        )
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        let chunks = states
-            .par_chunks_mut(CHUNK)
-            .zip(out.par_chunks_mut(CHUNK).zip(damping.par_chunks_mut(CHUNK)));
+        let chunks = states.par_chunks_mut(CHUNK).zip(
+            out.par_chunks_mut(CHUNK)
+                .zip(damping.par_chunks_mut(CHUNK).zip(driving.par_chunks_mut(CHUNK))),
+        );
         chunks.enumerate().map(one).collect_into_vec(results);
     }
     #[cfg(not(feature = "parallel"))]
@@ -1054,7 +1123,10 @@ fn chunked<L: ContactModel>(
         results.extend(
             states
                 .chunks_mut(CHUNK)
-                .zip(out.chunks_mut(CHUNK).zip(damping.chunks_mut(CHUNK)))
+                .zip(
+                    out.chunks_mut(CHUNK)
+                        .zip(damping.chunks_mut(CHUNK).zip(driving.chunks_mut(CHUNK))),
+                )
                 .enumerate()
                 .map(one),
         );
