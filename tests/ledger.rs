@@ -6,6 +6,10 @@
 //! same phase of a step, and fits the order of the balance's drift (end minus start, over the
 //! energy scale of the run) with `convergence_order`.
 
+#[allow(dead_code, reason = "the shared lattices; this file uses one")]
+#[path = "common/lattice.rs"]
+mod lattice;
+
 use glam::DVec3;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
@@ -13,7 +17,7 @@ use sinterdem::neighbour::Domain;
 use sinterdem::pair::{DynamicOptions, PairSetup, dynamic};
 use sinterdem::reference::convergence_order;
 use sinterdem::schedule::{Schedule, Sign};
-use sinterdem::solver::{Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
+use sinterdem::solver::{BoxServo, Particles, Solver, SolverError, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::stability::{DriftMonitor, oscillator_critical_step};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 use std::f64::consts::PI;
@@ -367,4 +371,73 @@ fn a_slow_blow_up_stops_the_pair_model() {
         matches!(result, Err(sinterdem::pair::PairError::Drift(_))),
         "{result:?}"
     );
+}
+
+/// The box servo's work in the books: 108 spheres on a jittered face-centred-cubic lattice 1 %
+/// closer than touching, at rest, in a periodic box that a servo lets expand to half the
+/// initial stress; the drift of the balance over 4 ms (over the initial elastic energy) at
+/// several steps, each integrator. Second order under the Verlet schemes; first order under
+/// symplectic Euler, whose modified energy `dt/2 k u (v - V)` moves with the boundary's
+/// velocity `V` each time the servo changes it (measured: 2.0e-4 of the elastic energy at
+/// 1e-6 s, `omega dt = 0.03`, so the monitor's default limit is far).
+#[test]
+fn box_servo_work_is_booked_to_second_order() {
+    let (r, k) = (1e-3, 1e4);
+    let a = 0.99 * 2.0 * r * 2f64.sqrt();
+    let x = lattice::face_centred([3; 3], a, 0.25 * a, 0.002 * r, 7);
+    let domain = Domain::periodic_box(DVec3::ZERO, DVec3::splat(3.0 * a)).unwrap();
+    let n = x.len();
+    let particles = Particles::new(x, vec![DVec3::ZERO; n], vec![r; n], DENSITY, 1.0).unwrap();
+    let kv = KelvinVoigt::new(KelvinVoigtParams {
+        stiffness: Stiffness::Constant(k),
+        damping: Damping::Ratio(0.7),
+        no_tension: true,
+    })
+    .unwrap();
+    let sigma0 = Solver::new(
+        kv.clone(),
+        particles.clone(),
+        domain,
+        Vec::new(),
+        params(Integrator::PredictedVerlet, 1e-6),
+    )
+    .unwrap()
+    .mean_stress();
+    let mut failed = Vec::new();
+    for integrator in [
+        Integrator::VelocityVerlet,
+        Integrator::PredictedVerlet,
+        Integrator::SymplecticEuler,
+    ] {
+        let drift = |dt: f64| {
+            let mut p = params(integrator, dt);
+            p.box_control = Some(BoxServo {
+                stress: Schedule::new("stress", 0.5 * sigma0, Sign::Any).unwrap(),
+                gain: 2e-4,
+                max_strain_per_step: 1e-5 * dt / 2e-6,
+            });
+            let mut s = Solver::new(kv.clone(), particles.clone(), domain, Vec::new(), p).unwrap();
+            let e0 = s.energy().balance();
+            for _ in 0..(4e-3 / dt).round() as u64 {
+                s.step().unwrap();
+            }
+            (s.energy().balance() - e0).abs() / e0
+        };
+        let points: Vec<(f64, f64)> = [2e-6, 1e-6, 5e-7].iter().map(|&dt| (dt, drift(dt))).collect();
+        let order = convergence_order(&points);
+        eprintln!(
+            "box servo {}: order {order:.3}, drifts {}",
+            integrator.name(),
+            show(&points.iter().map(|p| p.1).collect::<Vec<_>>())
+        );
+        let expected = if integrator == Integrator::SymplecticEuler {
+            0.95
+        } else {
+            1.9
+        };
+        if !(order >= expected) || points[1].1 > 1e-3 {
+            failed.push(format!("box servo under {}: order {order:.3}", integrator.name()));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
 }

@@ -231,6 +231,9 @@ pub struct ContactStats {
     /// `sum_k F_s,k |d_k|`, the driving forces' part of the virial (sign apart), J: the box
     /// servo's strain rate times it is their power through the box.
     pub driving_virial: f64,
+    /// The dashpot forces' part of the virial
+    /// ([`ContactForce::damping`](crate::law::ContactForce::damping) times the distance), J.
+    pub damping_virial: f64,
 }
 
 impl ContactStats {
@@ -244,6 +247,7 @@ impl ContactStats {
         self.critical_step = self.critical_step.min(o.critical_step);
         self.virial += o.virial;
         self.driving_virial += o.driving_virial;
+        self.damping_virial += o.damping_virial;
     }
 
     const EMPTY: Self = Self {
@@ -256,6 +260,7 @@ impl ContactStats {
         critical_step: f64::INFINITY,
         virial: 0.0,
         driving_virial: 0.0,
+        damping_virial: 0.0,
     };
 }
 
@@ -282,6 +287,8 @@ pub struct Solver<L: ContactModel> {
     pair_driving: Vec<DVec3>,
     driving_force: Vec<DVec3>,
     wall_driving: Vec<DVec3>,
+    /// The dashpot forces of each wall on its spheres, for the books.
+    wall_damping: Vec<DVec3>,
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
@@ -393,6 +400,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
             s.neck_sum += self.law.neck_radius(&kin, state);
             s.virial += f.total * dist;
             s.driving_virial += f.driving * dist;
+            s.damping_virial += f.damping * dist;
             if self.auto_step {
                 s.critical_step =
                     s.critical_step
@@ -478,6 +486,7 @@ impl<L: ContactModel> Solver<L> {
             law,
             wall_states: vec![vec![L::State::default(); n]; walls.len()],
             wall_driving: vec![DVec3::ZERO; walls.len()],
+            wall_damping: vec![DVec3::ZERO; walls.len()],
             particles,
             domain,
             walls,
@@ -865,14 +874,12 @@ impl<L: ContactModel> Solver<L> {
             &self.in_offsets,
             &self.incoming,
         );
-        let walls = self
-            .walls
-            .iter_mut()
-            .zip(&mut self.wall_states)
-            .zip(&mut self.wall_driving);
-        for (w_index, ((w, states), w_driving)) in walls.enumerate() {
+        let walls = self.walls.iter_mut().zip(&mut self.wall_states);
+        let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);
+        for (w_index, ((w, states), (w_driving, w_damping))) in walls.zip(ledger).enumerate() {
             w.force = DVec3::ZERO;
             *w_driving = DVec3::ZERO;
+            *w_damping = DVec3::ZERO;
             let wall_velocity = w.velocity();
             for (q, state) in states.iter_mut().enumerate() {
                 let sphere = Sphere {
@@ -911,6 +918,7 @@ impl<L: ContactModel> Solver<L> {
                 self.damping_force[q] -= f.damping * geo.normal;
                 self.driving_force[q] += f.driving * geo.normal;
                 *w_driving += f.driving * geo.normal;
+                *w_damping -= f.damping * geo.normal;
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
@@ -995,6 +1003,9 @@ impl<L: ContactModel> Solver<L> {
     pub fn step(&mut self) -> Result<(), SolverError> {
         let dt = self.dt;
         let integrator = self.params.integrator;
+        // The box's and walls' velocities the last evaluation's dashpots saw: the step now
+        // taken may move them otherwise (a servo), and the books take the motion made.
+        let strain_rate_seen = self.strain_rate;
         let box_power_before = self.servo_box(dt)?;
         let (before, after) = ledger::parts(integrator);
         let p = &mut self.particles;
@@ -1025,10 +1036,19 @@ impl<L: ContactModel> Solver<L> {
             &mut p.force_velocity,
         );
         let mut wall_power_before = 0.0;
-        for (w, g) in self.walls.iter_mut().zip(&self.wall_driving) {
+        let mut excess_before =
+            excess_before + self.stats.damping_virial * (strain_rate_seen - self.strain_rate);
+        for ((w, g), d) in self
+            .walls
+            .iter_mut()
+            .zip(&self.wall_driving)
+            .zip(&self.wall_damping)
+        {
+            let seen = w.velocity();
             w.advance(self.time, dt);
             wall_power_before += -w.force.dot(w.velocity());
             driving_before -= g.dot(w.velocity());
+            excess_before -= d.dot(w.velocity() - seen);
         }
         self.time += dt;
         if self.list.needs_rebuild(&self.domain, &self.particles.position) {
