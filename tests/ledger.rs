@@ -141,11 +141,10 @@ fn pair_drift(integrator: Integrator, omega_dt: f64, ratio: f64) -> f64 {
         temperature: Schedule::temperature(293.0).unwrap(),
         external_force: Schedule::new("external_force", load, Sign::NonNegative).unwrap(),
     };
-    let options = {
-        let mut o = DynamicOptions::default();
-        o.integrator = integrator;
-        o.time_step = Some(dt);
-        o
+    let options = DynamicOptions {
+        integrator,
+        time_step: Some(dt),
+        ..Default::default()
     };
     let balance = |s: &sinterdem::pair::Sample| {
         s.kinetic_energy + 0.5 * STIFFNESS * s.overlap * s.overlap + s.dissipated - load * (s.overlap - u0)
@@ -192,7 +191,7 @@ fn solver_ledger_is_second_order_under_every_integrator() {
                     integrator.name(),
                     show(&drifts)
                 );
-                if !(order >= 1.9) {
+                if order.is_nan() || order < 1.9 {
                     failed.push(format!(
                         "{case:?} (no_tension {no_tension}) under {}: order {order:.3}",
                         integrator.name()
@@ -216,7 +215,7 @@ fn pair_dynamic_ledger_is_second_order_under_every_integrator() {
         );
         // Symplectic Euler's books of a linear spring-dashpot are exact (round-off) once the
         // motion has died out; the Verlet schemes keep their second-order offset.
-        if !(order >= 1.9 || drifts.iter().all(|d| *d < 1e-12)) {
+        if (order.is_nan() || order < 1.9) && !drifts.iter().all(|d| *d < 1e-12) {
             failed.push(format!(
                 "pair::dynamic under {}: order {order:.3}",
                 integrator.name()
@@ -364,8 +363,10 @@ fn a_slow_blow_up_stops_the_pair_model() {
         k: STIFFNESS,
         c: 2.0 * 0.05 * (STIFFNESS * m_eff).sqrt(),
     };
-    let mut options = DynamicOptions::default();
-    options.time_step = Some(0.01 / omega);
+    let options = DynamicOptions {
+        time_step: Some(0.01 / omega),
+        ..Default::default()
+    };
     let result = dynamic(&setup, &law, &options, 200.0 / omega, |_| {});
     assert!(
         matches!(result, Err(sinterdem::pair::PairError::Drift(_))),
@@ -395,7 +396,7 @@ fn box_servo_work_is_booked_to_second_order() {
     })
     .unwrap();
     let sigma0 = Solver::new(
-        kv.clone(),
+        kv,
         particles.clone(),
         domain,
         Vec::new(),
@@ -416,7 +417,7 @@ fn box_servo_work_is_booked_to_second_order() {
                 gain: 2e-4,
                 max_strain_per_step: 1e-5 * dt / 2e-6,
             });
-            let mut s = Solver::new(kv.clone(), particles.clone(), domain, Vec::new(), p).unwrap();
+            let mut s = Solver::new(kv, particles.clone(), domain, Vec::new(), p).unwrap();
             let e0 = s.energy().balance();
             for _ in 0..(4e-3 / dt).round() as u64 {
                 s.step().unwrap();
@@ -435,7 +436,7 @@ fn box_servo_work_is_booked_to_second_order() {
         } else {
             1.9
         };
-        if !(order >= expected) || points[1].1 > 1e-3 {
+        if order.is_nan() || order < expected || points[1].1 > 1e-3 {
             failed.push(format!("box servo under {}: order {order:.3}", integrator.name()));
         }
     }

@@ -328,8 +328,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
         j: &[u32],
         images: &[Image],
         states: &mut [L::State],
-        out: &mut [DVec3],
-        (damping, driving): (&mut [DVec3], &mut [DVec3]),
+        (out, (damping, driving)): PairOuts<'_>,
         first: usize,
     ) -> (ContactStats, Option<(usize, Kinematics, Symptom)>) {
         let mut s = ContactStats::EMPTY;
@@ -836,8 +835,10 @@ impl<L: ContactModel> Solver<L> {
             pj,
             pim,
             &mut self.states,
-            &mut self.pair_force,
-            (&mut self.pair_damping, &mut self.pair_driving),
+            (
+                &mut self.pair_force,
+                (&mut self.pair_damping, &mut self.pair_driving),
+            ),
             &mut self.chunk_results,
         );
         let mut stats = ContactStats::EMPTY;
@@ -1101,6 +1102,10 @@ fn probe_step<L: ContactModel>(law: &L, integrator: Integrator, kin: &Kinematics
     contact_critical_step(law, integrator, kin, &f)
 }
 
+/// What the pair loop writes per pair: the force on `j`, and its dashpot and driving parts
+/// for the books.
+type PairOuts<'a> = (&'a mut [DVec3], (&'a mut [DVec3], &'a mut [DVec3]));
+
 type ChunkResult = (ContactStats, Option<(usize, Kinematics, Symptom)>);
 
 /// Evaluates the pair list in chunks of [`CHUNK`] pairs (on rayon with the `parallel`
@@ -1111,22 +1116,12 @@ fn chunked<L: ContactModel>(
     j: &[u32],
     images: &[Image],
     states: &mut [L::State],
-    out: &mut [DVec3],
-    (damping, driving): (&mut [DVec3], &mut [DVec3]),
+    (out, (damping, driving)): PairOuts<'_>,
     results: &mut Vec<ChunkResult>,
 ) {
-    type Outs<'a> = (&'a mut [DVec3], (&'a mut [DVec3], &'a mut [DVec3]));
-    let one = |(c, (s, (o, ledger))): (usize, (&mut [L::State], Outs<'_>))| {
+    let one = |(c, (s, outs)): (usize, (&mut [L::State], PairOuts<'_>))| {
         let r = c * CHUNK..(c * CHUNK + s.len());
-        inputs.chunk(
-            &i[r.clone()],
-            &j[r.clone()],
-            &images[r.clone()],
-            s,
-            o,
-            ledger,
-            r.start,
-        )
+        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, outs, r.start)
     };
     #[cfg(feature = "parallel")]
     {
