@@ -271,9 +271,10 @@ pub struct EnergyDrift {
 ///
 /// The drift is `|balance - balance at the first check|` over the run's energy scale, the
 /// largest `kinetic + stored + |potential change| + |work| + dissipated` seen. The books are
-/// second order in `omega dt` under every integrator (about `0.2 (omega dt)^2` of a damped
-/// collision's energy per collision), so a sound run at the automatic step stays far below
-/// [`DriftMonitor::DEFAULT_LIMIT`].
+/// second order in `omega dt` under every integrator (`0.2` to `0.4 (omega dt)^2` of a damped
+/// collision's energy per collision; a servo under symplectic Euler adds a first-order part,
+/// `docs/model.md` section 5.1), so a sound damped collision at the automatic step drifts
+/// 0.01 to 0.21 of its energy, below [`DriftMonitor::DEFAULT_LIMIT`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DriftMonitor {
     limit: f64,

@@ -185,7 +185,9 @@ pub struct Energy {
     /// Potential energy in gravity, `-sum m g.x`.
     pub potential: f64,
     /// Energy dissipated in the contacts so far: the dissipated power
-    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated trapezoidally in time, plus every step's
+    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated over
+    /// the part of each step its force kicks, its dashpot part at the velocity the kick moves
+    /// the particles with (`docs/model.md` section 5.1), plus every step's
     /// [`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work).
     pub dissipated: f64,
     /// Work done on the particles by the walls so far, and by a [`BoxServo`] on the contacts.

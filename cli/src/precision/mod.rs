@@ -5,7 +5,8 @@
 //! 1. `collision.{csv,svg}`, `collision_cost.svg`: the Kelvin-Voigt two-sphere collision of the
 //!    LAMMPS `in.collision` deck: restitution and contact-time errors against the time step and
 //!    against the wall time per collision, for each crate integrator and the resolved contact,
-//!    clipped and unclipped, averaged over the phase of the contact onset within a step; with
+//!    clipped and unclipped, averaged over `--phases N` phases of the contact onset within a
+//!    step (32 by default; the means converge slowly in N, see `docs/accuracy.md`); with
 //!    LAMMPS (`gran/hooke`, with and without `limit_damping`) at the same steps where `lmp` is
 //!    installed and `--lammps-deck` names the deck.
 //! 2. `maxwell.{csv,svg}`: the Maxwell element under constant and sinusoidal velocity, error
