@@ -284,10 +284,15 @@ pub struct DriftMonitor {
 }
 
 impl DriftMonitor {
-    /// The default limit: half the energy scale. A blow-up's energy grows geometrically, so it
-    /// passes any such fraction within a few of its growth times; discretisation drifts of
-    /// sound runs stay orders of magnitude below.
-    pub const DEFAULT_LIMIT: f64 = 0.5;
+    /// The default limit, 0.9: energy from nowhere nine times the books' scale. A drift
+    /// relative to the largest energy seen stays below 1 however large the gain, so the limit
+    /// must be below 1; a blow-up's energy grows geometrically and passes 0.9 within a few of
+    /// its growth times. Measured on the shipped scenes (`examples/scenes`), the largest drift
+    /// is between 0.45 and 0.5, in `hot_pressing` during its blend ramp (a
+    /// [`Blend`](crate::Blend) ramp mixes two laws in time and books no energy for it), below
+    /// 0.15 in `free_sintering` and below 0.02 in `die_compaction`; a sound damped collision
+    /// at the automatic step drifts 0.01 to 0.21.
+    pub const DEFAULT_LIMIT: f64 = 0.9;
 
     /// Checks before the monitor can stop a run. A run starting from rest (a wall driven
     /// into a packing, a load ramped up) has a vanishing energy scale at first, and the books'

@@ -282,7 +282,7 @@ fn pumped(limit: Option<f64>) -> (Option<SolverError>, u64) {
     let dt = 0.01 / omega;
     let law = Pump {
         k: STIFFNESS,
-        c: 2.0 * 0.3 * (STIFFNESS * m).sqrt(),
+        c: 2.0 * 1.5 * (STIFFNESS * m).sqrt(),
     };
     let particles = Particles::new(
         vec![DVec3::new(RADIUS - 1e-6, 0.0, 0.0)],
@@ -296,8 +296,8 @@ fn pumped(limit: Option<f64>) -> (Option<SolverError>, u64) {
     let mut p = params(Integrator::PredictedVerlet, dt);
     p.energy_drift_limit = limit;
     let mut solver = Solver::new(law, particles, Domain::unbounded(), vec![wall], p).unwrap();
-    // Half a period: the sphere leaves the wall after a quarter, with its energy pumped up by
-    // exp(0.3 pi) = 2.6.
+    // Half a period: the anti-dashpot (1.5 times critical) throws the sphere off the wall
+    // with some hundred times the energy it was given.
     for _ in 0..(PI / omega / dt) as u64 {
         if let Err(e) = solver.step() {
             return (Some(e), solver.steps());
@@ -312,7 +312,10 @@ fn a_slow_blow_up_stops_the_run_with_the_drift_and_a_smaller_step() {
     let Some(SolverError::Drift(d)) = error else {
         panic!("no drift error after {steps} steps: {error:?}");
     };
-    assert!(d.drift > d.limit && d.limit == 0.5, "{d:?}");
+    assert!(
+        d.drift > d.limit && d.limit == DriftMonitor::DEFAULT_LIMIT,
+        "{d:?}"
+    );
     assert!(d.hold_dt < d.dt && d.hold_dt > 0.0, "{d:?}");
     let message = d.to_string();
     assert!(
@@ -441,4 +444,28 @@ fn box_servo_work_is_booked_to_second_order() {
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn the_scene_key_sets_or_switches_off_the_drift_limit() {
+    use sinterdem::spec::SceneSpec;
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/die_compaction.toml"
+    ))
+    .unwrap();
+    let with = |line: &str| {
+        let t = text.replace("[numerics]", &format!("[numerics]\n{line}"));
+        assert_ne!(t, text, "the scene has a [numerics] table");
+        toml::from_str::<SceneSpec>(&t).unwrap().build("s")
+    };
+    let limit = |s: sinterdem::spec::Scene| s.solver_params().energy_drift_limit;
+    assert_eq!(limit(with("").unwrap()), Some(DriftMonitor::DEFAULT_LIMIT));
+    assert_eq!(limit(with("energy_drift_limit = 0.05").unwrap()), Some(0.05));
+    assert_eq!(limit(with("energy_drift_limit = 0.0").unwrap()), None);
+    let error = with("energy_drift_limit = -1.0").unwrap_err().to_string();
+    assert!(
+        error.contains("energy_drift_limit") && error.contains("-1"),
+        "{error}"
+    );
 }
