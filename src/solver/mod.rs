@@ -236,6 +236,10 @@ pub struct ContactStats {
     /// The dashpot forces' part of the virial
     /// ([`ContactForce::damping`](crate::law::ContactForce::damping) times the distance), J.
     pub damping_virial: f64,
+    /// Whether any contact had a dashpot or a driving force: the books' per-particle passes
+    /// for them are skipped otherwise.
+    has_damping: bool,
+    has_driving: bool,
 }
 
 impl ContactStats {
@@ -250,6 +254,8 @@ impl ContactStats {
         self.virial += o.virial;
         self.driving_virial += o.driving_virial;
         self.damping_virial += o.damping_virial;
+        self.has_damping |= o.has_damping;
+        self.has_driving |= o.has_driving;
     }
 
     const EMPTY: Self = Self {
@@ -263,6 +269,8 @@ impl ContactStats {
         virial: 0.0,
         driving_virial: 0.0,
         damping_virial: 0.0,
+        has_damping: false,
+        has_driving: false,
     };
 }
 
@@ -402,6 +410,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             s.virial += f.total * dist;
             s.driving_virial += f.driving * dist;
             s.damping_virial += f.damping * dist;
+            s.has_damping |= f.damping != 0.0;
+            s.has_driving |= f.driving != 0.0;
             if self.auto_step {
                 s.critical_step =
                     s.critical_step
@@ -859,24 +869,37 @@ impl<L: ContactModel> Solver<L> {
             &self.in_offsets,
             &self.incoming,
         );
-        parallel::gather(
-            &mut self.damping_force,
-            &p.mass,
-            DVec3::ZERO,
-            &self.pair_damping,
-            pairs.offsets(),
-            &self.in_offsets,
-            &self.incoming,
-        );
-        parallel::gather(
-            &mut self.driving_force,
-            &p.mass,
-            DVec3::ZERO,
-            &self.pair_driving,
-            pairs.offsets(),
-            &self.in_offsets,
-            &self.incoming,
-        );
+        // The books' per-particle dashpot and driving forces, gathered only where some
+        // contact has them (and cleared once, when the last one went).
+        let previous = (self.stats.has_damping, self.stats.has_driving);
+        for (now, before, per_particle, per_pair) in [
+            (
+                stats.has_damping,
+                previous.0,
+                &mut self.damping_force,
+                &self.pair_damping,
+            ),
+            (
+                stats.has_driving,
+                previous.1,
+                &mut self.driving_force,
+                &self.pair_driving,
+            ),
+        ] {
+            if now {
+                parallel::gather(
+                    per_particle,
+                    &p.mass,
+                    DVec3::ZERO,
+                    per_pair,
+                    pairs.offsets(),
+                    &self.in_offsets,
+                    &self.incoming,
+                );
+            } else if before {
+                per_particle.fill(DVec3::ZERO);
+            }
+        }
         let walls = self.walls.iter_mut().zip(&mut self.wall_states);
         let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);
         for (w_index, ((w, states), (w_driving, w_damping))) in walls.zip(ledger).enumerate() {
@@ -922,6 +945,8 @@ impl<L: ContactModel> Solver<L> {
                 self.driving_force[q] += f.driving * geo.normal;
                 *w_driving += f.driving * geo.normal;
                 *w_damping -= f.damping * geo.normal;
+                stats.has_damping |= f.damping != 0.0;
+                stats.has_driving |= f.driving != 0.0;
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
@@ -1012,23 +1037,31 @@ impl<L: ContactModel> Solver<L> {
         let box_power_before = self.servo_box(dt)?;
         let (before, after) = ledger::parts(integrator);
         let p = &mut self.particles;
-        let excess_before = ledger::dashpot_excess(
-            before,
-            dt,
-            &self.damping_force,
-            &p.force_velocity,
-            &p.velocity,
-            &p.force,
-            &p.inv_mass,
-        );
-        let mut driving_before = ledger::force_power(
-            before,
-            dt,
-            &self.driving_force,
-            &p.velocity,
-            &p.force,
-            &p.inv_mass,
-        ) - self.strain_rate * self.stats.driving_virial;
+        let excess_before = if self.stats.has_damping {
+            ledger::dashpot_excess(
+                before,
+                dt,
+                &self.damping_force,
+                &p.force_velocity,
+                &p.velocity,
+                &p.force,
+                &p.inv_mass,
+            )
+        } else {
+            0.0
+        };
+        let mut driving_before = (if self.stats.has_driving {
+            ledger::force_power(
+                before,
+                dt,
+                &self.driving_force,
+                &p.velocity,
+                &p.force,
+                &p.inv_mass,
+            )
+        } else {
+            0.0
+        }) - self.strain_rate * self.stats.driving_virial;
         parallel::begin_step(
             integrator,
             dt,
@@ -1061,26 +1094,32 @@ impl<L: ContactModel> Solver<L> {
         self.evaluate_forces(dt)?;
         let p = &mut self.particles;
         parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
-        let excess_after = ledger::dashpot_excess(
-            after,
-            dt,
-            &self.damping_force,
-            &p.force_velocity,
-            &p.velocity,
-            &p.force,
-            &p.inv_mass,
-        );
+        let excess_after = if self.stats.has_damping {
+            ledger::dashpot_excess(
+                after,
+                dt,
+                &self.damping_force,
+                &p.force_velocity,
+                &p.velocity,
+                &p.force,
+                &p.inv_mass,
+            )
+        } else {
+            0.0
+        };
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
-        let driving_after =
+        let driving_after = (if self.stats.has_driving {
             ledger::force_power(after, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
-                - self
-                    .walls
-                    .iter()
-                    .zip(&self.wall_driving)
-                    .map(|(w, g)| g.dot(w.velocity()))
-                    .sum::<f64>()
-                - self.strain_rate * self.stats.driving_virial;
+        } else {
+            0.0
+        }) - self
+            .walls
+            .iter()
+            .zip(&self.wall_driving)
+            .map(|(w, g)| g.dot(w.velocity()))
+            .sum::<f64>()
+            - self.strain_rate * self.stats.driving_virial;
         self.energy.driving_work += dt * (before.weight * driving_before + after.weight * driving_after);
         // Each force booked over the part of the step it kicks, the dashpots at the velocity
         // the kick moves the particles with (`crate::ledger`, `docs/model.md` section 5).
