@@ -1002,6 +1002,25 @@ impl<L: ContactModel> Solver<L> {
         Ok(power)
     }
 
+    /// The books' particle terms of the evaluation taking `part` of a step of `dt`: the
+    /// dashpots' excess over what they took from the particles, and the driving forces' power
+    /// on them (`crate::ledger`).
+    fn kick_terms(&self, part: ledger::Part, dt: f64) -> (f64, f64) {
+        let p = &self.particles;
+        let excess = if self.stats.has_damping {
+            let d = &self.damping_force;
+            ledger::dashpot_excess(part, dt, d, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass)
+        } else {
+            0.0
+        };
+        let driving = if self.stats.has_driving {
+            ledger::force_power(part, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
+        } else {
+            0.0
+        };
+        (excess, driving)
+    }
+
     /// The slow-blow-up check of the books after a step of `dt`.
     fn check_drift(&mut self, dt: f64) -> Result<(), EnergyDrift> {
         let Some(mut monitor) = self.drift else {
@@ -1036,32 +1055,9 @@ impl<L: ContactModel> Solver<L> {
         let strain_rate_seen = self.strain_rate;
         let box_power_before = self.servo_box(dt)?;
         let (before, after) = ledger::parts(integrator);
+        let (excess_before, driving_before) = self.kick_terms(before, dt);
+        let mut driving_before = driving_before - self.strain_rate * self.stats.driving_virial;
         let p = &mut self.particles;
-        let excess_before = if self.stats.has_damping {
-            ledger::dashpot_excess(
-                before,
-                dt,
-                &self.damping_force,
-                &p.force_velocity,
-                &p.velocity,
-                &p.force,
-                &p.inv_mass,
-            )
-        } else {
-            0.0
-        };
-        let mut driving_before = (if self.stats.has_driving {
-            ledger::force_power(
-                before,
-                dt,
-                &self.driving_force,
-                &p.velocity,
-                &p.force,
-                &p.inv_mass,
-            )
-        } else {
-            0.0
-        }) - self.strain_rate * self.stats.driving_virial;
         parallel::begin_step(
             integrator,
             dt,
@@ -1094,31 +1090,16 @@ impl<L: ContactModel> Solver<L> {
         self.evaluate_forces(dt)?;
         let p = &mut self.particles;
         parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
-        let excess_after = if self.stats.has_damping {
-            ledger::dashpot_excess(
-                after,
-                dt,
-                &self.damping_force,
-                &p.force_velocity,
-                &p.velocity,
-                &p.force,
-                &p.inv_mass,
-            )
-        } else {
-            0.0
-        };
+        let (excess_after, driving_after) = self.kick_terms(after, dt);
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
-        let driving_after = (if self.stats.has_driving {
-            ledger::force_power(after, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
-        } else {
-            0.0
-        }) - self
-            .walls
-            .iter()
-            .zip(&self.wall_driving)
-            .map(|(w, g)| g.dot(w.velocity()))
-            .sum::<f64>()
+        let driving_after = driving_after
+            - self
+                .walls
+                .iter()
+                .zip(&self.wall_driving)
+                .map(|(w, g)| g.dot(w.velocity()))
+                .sum::<f64>()
             - self.strain_rate * self.stats.driving_virial;
         self.energy.driving_work += dt * (before.weight * driving_before + after.weight * driving_after);
         // Each force booked over the part of the step it kicks, the dashpots at the velocity
