@@ -45,6 +45,7 @@ pub mod error;
 pub mod geometry;
 pub mod integrate;
 pub mod law;
+mod ledger;
 pub mod material;
 pub mod neighbour;
 pub mod pair;

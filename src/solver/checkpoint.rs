@@ -6,11 +6,12 @@ use super::{
 };
 use crate::law::ContactModel;
 use crate::neighbour::{Domain, Pair, PairList, VerletList};
+use crate::stability::DriftMonitor;
 use glam::DVec3;
 
 /// Layout version of [`SolverCheckpoint`]: raised whenever a field is added, removed or
 /// changes meaning, so that a file format built on it can refuse an old checkpoint.
-pub const CHECKPOINT_LAYOUT: u32 = 2;
+pub const CHECKPOINT_LAYOUT: u32 = 3;
 
 /// Everything a [`Solver`] needs to go on as if it had not stopped, except the law
 /// ([`Solver::checkpoint`], [`Solver::restore`]).
@@ -93,6 +94,14 @@ pub struct SolverCheckpoint<S> {
     strain_rate: f64,
     stats: ContactStats,
     energy: Energy,
+    /// The energy books' per-particle dashpot and driving forces of the last evaluation and
+    /// the walls' (layout 3): the next step books its work with them.
+    damping_force: Vec<DVec3>,
+    driving_force: Vec<DVec3>,
+    wall_driving: Vec<DVec3>,
+    wall_damping: Vec<DVec3>,
+    /// The drift monitor: its start, scale and count (layout 3).
+    drift: Option<DriftMonitor>,
 }
 
 impl<S> SolverCheckpoint<S> {
@@ -143,6 +152,11 @@ impl<L: ContactModel> Solver<L> {
             strain_rate: self.strain_rate,
             stats: self.stats,
             energy: self.energy,
+            damping_force: self.damping_force.clone(),
+            driving_force: self.driving_force.clone(),
+            wall_driving: self.wall_driving.clone(),
+            wall_damping: self.wall_damping.clone(),
+            drift: self.drift,
         }
     }
 
@@ -223,13 +237,15 @@ impl<L: ContactModel> Solver<L> {
             c.builds,
         )?;
         let free_flight = free_flight_distance(c.params.skin, &c.particles.radius);
+        // The per-pair outputs are written by every evaluation, but sized only at rebuilds.
+        let n_pairs = c.states.len();
         let mut solver = Self {
             law,
             particles: c.particles,
             domain: c.domain,
             walls: c.walls,
             params: c.params,
-            pair_force: vec![DVec3::ZERO; c.states.len()],
+            pair_force: vec![DVec3::ZERO; n_pairs],
             list,
             states: c.states,
             spare_states: Vec::new(),
@@ -242,6 +258,13 @@ impl<L: ContactModel> Solver<L> {
             strain_rate: c.strain_rate,
             stats: c.stats,
             energy: c.energy,
+            pair_damping: vec![DVec3::ZERO; n_pairs],
+            damping_force: c.damping_force,
+            pair_driving: vec![DVec3::ZERO; n_pairs],
+            driving_force: c.driving_force,
+            wall_driving: c.wall_driving,
+            wall_damping: c.wall_damping,
+            drift: c.drift,
             chunk_results: Vec::new(),
             in_offsets: Vec::new(),
             incoming: Vec::new(),

@@ -45,9 +45,10 @@ use crate::error::{ParameterError, positive};
 use crate::geometry::{Kinematics, Sphere, sphere_wall};
 use crate::integrate::Integrator;
 use crate::law::{ContactModel, Step};
+use crate::ledger;
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::{Schedule, ScheduleSpec};
-use crate::stability::{Instability, Symptom, contact_critical_step};
+use crate::stability::{DriftMonitor, EnergyDrift, Instability, Symptom, contact_critical_step};
 use glam::DVec3;
 use thiserror::Error;
 
@@ -115,6 +116,9 @@ pub struct SolverParams {
     pub temperature: Schedule,
     /// A stress-controlled periodic box (`None`: the domain stays as given).
     pub box_control: Option<BoxServo>,
+    /// The energy drift that stops a run ([`DriftMonitor`]): a fraction of the run's energy
+    /// scale, `None` to switch the check off. [`DriftMonitor::DEFAULT_LIMIT`] by default.
+    pub energy_drift_limit: Option<f64>,
 }
 
 impl Default for SolverParams {
@@ -134,6 +138,7 @@ impl Default for SolverParams {
             temperature: Schedule::try_from(ScheduleSpec::Constant(293.15))
                 .expect("a finite constant is a valid schedule"),
             box_control: None,
+            energy_drift_limit: Some(DriftMonitor::DEFAULT_LIMIT),
         }
     }
 }
@@ -242,6 +247,9 @@ pub enum SolverError {
         /// What would fit.
         expected: String,
     },
+    /// The energy ledger drifted beyond [`SolverParams::energy_drift_limit`]: a slow blow-up.
+    #[error(transparent)]
+    Drift(#[from] EnergyDrift),
 }
 
 /// The energy ledger of a run, in J.
@@ -255,19 +263,26 @@ pub struct Energy {
     /// Potential energy in gravity, `-sum m g.x`.
     pub potential: f64,
     /// Energy dissipated in the contacts so far: the dissipated power
-    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated trapezoidally in time, plus every step's
+    /// ([`ContactForce::dissipation`](crate::law::ContactForce::dissipation)) integrated over
+    /// the part of each step its force kicks, its dashpot part at the velocity the kick moves
+    /// the particles with (`docs/model.md` section 5.1), plus every step's
     /// [`ContactForce::dissipated_work`](crate::law::ContactForce::dissipated_work).
     pub dissipated: f64,
     /// Work done on the particles by the walls so far, and by a [`BoxServo`] on the contacts.
     pub wall_work: f64,
+    /// Work done so far by the contacts' driving forces
+    /// ([`ContactForce::driving`](crate::law::ContactForce::driving), the sintering force): the
+    /// surface energy they released.
+    pub driving_work: f64,
 }
 
 impl Energy {
-    /// `kinetic + elastic + potential + dissipated - wall_work`: constant in an exact
-    /// integration.
+    /// `kinetic + elastic + potential + dissipated - wall_work - driving_work`: constant in an
+    /// exact integration, and to second order in the step in the solver's books
+    /// (`docs/model.md` section 5.1).
     #[must_use]
     pub fn balance(&self) -> f64 {
-        self.kinetic + self.elastic + self.potential + self.dissipated - self.wall_work
+        self.kinetic + self.elastic + self.potential + self.dissipated - self.wall_work - self.driving_work
     }
 }
 
@@ -294,6 +309,16 @@ pub struct ContactStats {
     /// pairs (normal force compression positive times centre distance), J; wall contacts
     /// not included. [`Solver::mean_stress`] divides it by three times the volume.
     pub virial: f64,
+    /// `sum_k F_s,k |d_k|`, the driving forces' part of the virial (sign apart), J: the box
+    /// servo's strain rate times it is their power through the box.
+    pub driving_virial: f64,
+    /// The dashpot forces' part of the virial
+    /// ([`ContactForce::damping`](crate::law::ContactForce::damping) times the distance), J.
+    pub damping_virial: f64,
+    /// Whether any contact had a dashpot or a driving force: the books' per-particle passes
+    /// for them are skipped otherwise.
+    has_damping: bool,
+    has_driving: bool,
 }
 
 impl ContactStats {
@@ -306,6 +331,10 @@ impl ContactStats {
         self.elastic += o.elastic;
         self.critical_step = self.critical_step.min(o.critical_step);
         self.virial += o.virial;
+        self.driving_virial += o.driving_virial;
+        self.damping_virial += o.damping_virial;
+        self.has_damping |= o.has_damping;
+        self.has_driving |= o.has_driving;
     }
 
     const EMPTY: Self = Self {
@@ -317,6 +346,10 @@ impl ContactStats {
         elastic: 0.0,
         critical_step: f64::INFINITY,
         virial: 0.0,
+        driving_virial: 0.0,
+        damping_virial: 0.0,
+        has_damping: false,
+        has_driving: false,
     };
 }
 
@@ -332,6 +365,19 @@ pub struct Solver<L: ContactModel> {
     states: Vec<L::State>,
     spare_states: Vec<L::State>,
     pair_force: Vec<DVec3>,
+    /// The dashpot part ([`ContactForce::damping`](crate::law::ContactForce::damping)) of
+    /// each pair's force on `j`, for the books.
+    pair_damping: Vec<DVec3>,
+    /// The dashpot forces on each particle from the last evaluation, for the books
+    /// ([`crate::ledger`]).
+    damping_force: Vec<DVec3>,
+    /// The driving part ([`ContactForce::driving`](crate::law::ContactForce::driving)) of each
+    /// pair's force on `j`, per particle, and per wall on its spheres, for the books.
+    pair_driving: Vec<DVec3>,
+    driving_force: Vec<DVec3>,
+    wall_driving: Vec<DVec3>,
+    /// The dashpot forces of each wall on its spheres, for the books.
+    wall_damping: Vec<DVec3>,
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
@@ -346,6 +392,7 @@ pub struct Solver<L: ContactModel> {
     strain_rate: f64,
     stats: ContactStats,
     energy: Energy,
+    drift: Option<DriftMonitor>,
     chunk_results: Vec<ChunkResult>,
     in_offsets: Vec<u32>,
     incoming: Vec<u32>,
@@ -376,7 +423,7 @@ impl<L: ContactModel> PairInputs<'_, L> {
         j: &[u32],
         images: &[Image],
         states: &mut [L::State],
-        out: &mut [DVec3],
+        (out, (damping, driving)): PairOuts<'_>,
         first: usize,
     ) -> (ContactStats, Option<(usize, Kinematics, Symptom)>) {
         let mut s = ContactStats::EMPTY;
@@ -385,8 +432,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             .zip(j)
             .zip(images)
             .zip(states.iter_mut())
-            .zip(out.iter_mut());
-        for (k, ((((&a, &b), &image), state), out)) in pairs.enumerate() {
+            .zip(out.iter_mut().zip(damping.iter_mut().zip(driving.iter_mut())));
+        for (k, ((((&a, &b), &image), state), (out, (damping, driving)))) in pairs.enumerate() {
             let (a, b) = (a as usize, b as usize);
             let xb = if image.is_zero() {
                 self.x[b]
@@ -400,6 +447,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
             if dist2 >= reach * reach {
                 *state = L::State::default();
                 *out = DVec3::ZERO;
+                *damping = DVec3::ZERO;
+                *driving = DVec3::ZERO;
                 continue;
             }
             let dist = dist2.sqrt();
@@ -407,6 +456,8 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 // sqrt rounded up to the contact distance: not touching after all.
                 *state = L::State::default();
                 *out = DVec3::ZERO;
+                *damping = DVec3::ZERO;
+                *driving = DVec3::ZERO;
                 continue;
             }
             let n = if dist > 0.0 { d / dist } else { DVec3::X };
@@ -436,12 +487,18 @@ impl<L: ContactModel> PairInputs<'_, L> {
                 return (s, Some((first + k, kin, symptom)));
             }
             *out = f.total * n;
+            *damping = f.damping * n;
+            *driving = -f.driving * n;
             s.contacts += 1;
             s.dissipation += f.dissipation;
             s.dissipated_work += f.dissipated_work;
             s.elastic += self.law.stored_energy(&kin, state, &f);
             s.neck_sum += self.law.neck_radius(&kin, state);
             s.virial += f.total * dist;
+            s.driving_virial += f.driving * dist;
+            s.damping_virial += f.damping * dist;
+            s.has_damping |= f.damping != 0.0;
+            s.has_driving |= f.driving != 0.0;
             if self.auto_step {
                 s.critical_step =
                     s.critical_step
@@ -514,12 +571,22 @@ impl<L: ContactModel> Solver<L> {
             }
         }
         check_placement(&particles, &domain)?;
+        if let Some(limit) = params.energy_drift_limit {
+            positive(
+                "energy_drift_limit",
+                limit,
+                "a finite fraction > 0 of the energy scale",
+            )?;
+        }
         let list = VerletList::new(params.skin)?;
+        let drift = params.energy_drift_limit.map(DriftMonitor::new);
         let n = particles.len();
         let free_flight = free_flight_distance(params.skin, &particles.radius);
         let mut solver = Self {
             law,
             wall_states: vec![vec![L::State::default(); n]; walls.len()],
+            wall_driving: vec![DVec3::ZERO; walls.len()],
+            wall_damping: vec![DVec3::ZERO; walls.len()],
             particles,
             domain,
             walls,
@@ -528,6 +595,10 @@ impl<L: ContactModel> Solver<L> {
             states: Vec::new(),
             spare_states: Vec::new(),
             pair_force: Vec::new(),
+            pair_damping: Vec::new(),
+            damping_force: vec![DVec3::ZERO; n],
+            pair_driving: Vec::new(),
+            driving_force: vec![DVec3::ZERO; n],
             time: 0.0,
             dt,
             contact_dt: dt,
@@ -536,6 +607,7 @@ impl<L: ContactModel> Solver<L> {
             strain_rate: 0.0,
             stats: ContactStats::EMPTY,
             energy: Energy::default(),
+            drift,
             chunk_results: Vec::new(),
             in_offsets: Vec::new(),
             incoming: Vec::new(),
@@ -552,6 +624,8 @@ impl<L: ContactModel> Solver<L> {
         solver.rebuild()?;
         solver.check_overlaps()?;
         solver.evaluate_forces(dt)?;
+        // The books' starting balance.
+        solver.check_drift(dt)?;
         solver.update_time_step();
         Ok(solver)
     }
@@ -818,6 +892,8 @@ impl<L: ContactModel> Solver<L> {
         )?;
         core::mem::swap(&mut self.states, &mut self.spare_states);
         self.pair_force.resize(self.list.pairs().len(), DVec3::ZERO);
+        self.pair_damping.resize(self.list.pairs().len(), DVec3::ZERO);
+        self.pair_driving.resize(self.list.pairs().len(), DVec3::ZERO);
         parallel::transpose(
             self.particles.len(),
             self.list.pairs().j(),
@@ -853,7 +929,10 @@ impl<L: ContactModel> Solver<L> {
             pj,
             pim,
             &mut self.states,
-            &mut self.pair_force,
+            (
+                &mut self.pair_force,
+                (&mut self.pair_damping, &mut self.pair_driving),
+            ),
             &mut self.chunk_results,
         );
         let mut stats = ContactStats::EMPTY;
@@ -872,8 +951,43 @@ impl<L: ContactModel> Solver<L> {
             &self.in_offsets,
             &self.incoming,
         );
-        for (w_index, (w, states)) in self.walls.iter_mut().zip(&mut self.wall_states).enumerate() {
+        // The books' per-particle dashpot and driving forces, gathered only where some
+        // contact has them (and cleared once, when the last one went).
+        let previous = (self.stats.has_damping, self.stats.has_driving);
+        for (now, before, per_particle, per_pair) in [
+            (
+                stats.has_damping,
+                previous.0,
+                &mut self.damping_force,
+                &self.pair_damping,
+            ),
+            (
+                stats.has_driving,
+                previous.1,
+                &mut self.driving_force,
+                &self.pair_driving,
+            ),
+        ] {
+            if now {
+                parallel::gather(
+                    per_particle,
+                    &p.mass,
+                    DVec3::ZERO,
+                    per_pair,
+                    pairs.offsets(),
+                    &self.in_offsets,
+                    &self.incoming,
+                );
+            } else if before {
+                per_particle.fill(DVec3::ZERO);
+            }
+        }
+        let walls = self.walls.iter_mut().zip(&mut self.wall_states);
+        let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);
+        for (w_index, ((w, states), (w_driving, w_damping))) in walls.zip(ledger).enumerate() {
             w.force = DVec3::ZERO;
+            *w_driving = DVec3::ZERO;
+            *w_damping = DVec3::ZERO;
             let wall_velocity = w.velocity();
             for (q, state) in states.iter_mut().enumerate() {
                 let sphere = Sphere {
@@ -912,6 +1026,12 @@ impl<L: ContactModel> Solver<L> {
                 // The sphere is particle i of the contact: it feels -F n, the wall +F n.
                 let fv = f.total * geo.normal;
                 p.force[q] -= fv;
+                self.damping_force[q] -= f.damping * geo.normal;
+                self.driving_force[q] += f.driving * geo.normal;
+                *w_driving += f.driving * geo.normal;
+                *w_damping -= f.damping * geo.normal;
+                stats.has_damping |= f.damping != 0.0;
+                stats.has_driving |= f.driving != 0.0;
                 w.force += fv;
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
@@ -965,6 +1085,37 @@ impl<L: ContactModel> Solver<L> {
             }
         }
         Ok(power)
+    }
+
+    /// The books' particle terms of the evaluation taking `part` of a step of `dt`: the
+    /// dashpots' excess over what they took from the particles, and the driving forces' power
+    /// on them (`crate::ledger`).
+    fn kick_terms(&self, part: ledger::Part, dt: f64) -> (f64, f64) {
+        let p = &self.particles;
+        let excess = if self.stats.has_damping {
+            let d = &self.damping_force;
+            ledger::dashpot_excess(part, dt, d, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass)
+        } else {
+            0.0
+        };
+        let driving = if self.stats.has_driving {
+            ledger::force_power(part, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
+        } else {
+            0.0
+        };
+        (excess, driving)
+    }
+
+    /// The slow-blow-up check of the books after a step of `dt`.
+    fn check_drift(&mut self, dt: f64) -> Result<(), EnergyDrift> {
+        let Some(mut monitor) = self.drift else {
+            return Ok(());
+        };
+        let e = self.energy();
+        let magnitude = e.kinetic + e.elastic + e.wall_work.abs() + e.dissipated.abs();
+        let checked = monitor.check(e.balance(), magnitude, e.potential);
+        self.drift = Some(monitor);
+        checked.map_err(|drift| monitor.error(drift, self.time, dt))
     }
 
     fn update_time_step(&mut self) {
@@ -1058,7 +1209,13 @@ impl<L: ContactModel> Solver<L> {
     pub fn step(&mut self) -> Result<(), SolverError> {
         let dt = self.dt;
         let integrator = self.params.integrator;
+        // The box's and walls' velocities the last evaluation's dashpots saw: the step now
+        // taken may move them otherwise (a servo), and the books take the motion made.
+        let strain_rate_seen = self.strain_rate;
         let box_power_before = self.servo_box(dt)?;
+        let (before, after) = ledger::parts(integrator);
+        let (excess_before, driving_before) = self.kick_terms(before, dt);
+        let mut driving_before = driving_before - self.strain_rate * self.stats.driving_virial;
         let p = &mut self.particles;
         parallel::begin_step(
             integrator,
@@ -1070,9 +1227,19 @@ impl<L: ContactModel> Solver<L> {
             &mut p.force_velocity,
         );
         let mut wall_power_before = 0.0;
-        for w in &mut self.walls {
+        let mut excess_before =
+            excess_before + self.stats.damping_virial * (strain_rate_seen - self.strain_rate);
+        for ((w, g), d) in self
+            .walls
+            .iter_mut()
+            .zip(&self.wall_driving)
+            .zip(&self.wall_damping)
+        {
+            let seen = w.velocity();
             w.advance(self.time, dt);
             wall_power_before += -w.force.dot(w.velocity());
+            driving_before -= g.dot(w.velocity());
+            excess_before -= d.dot(w.velocity() - seen);
         }
         self.time += dt;
         if self.list.needs_rebuild(&self.domain, &self.particles.position) {
@@ -1082,12 +1249,28 @@ impl<L: ContactModel> Solver<L> {
         self.evaluate_forces(dt)?;
         let p = &mut self.particles;
         parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
+        let (excess_after, driving_after) = self.kick_terms(after, dt);
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
-        self.energy.wall_work += 0.5 * dt * (wall_power_before + box_power_before + wall_power_after);
-        self.energy.dissipated +=
-            0.5 * dt * (dissipation_before + self.stats.dissipation) + self.stats.dissipated_work;
+        let driving_after = driving_after
+            - self
+                .walls
+                .iter()
+                .zip(&self.wall_driving)
+                .map(|(w, g)| g.dot(w.velocity()))
+                .sum::<f64>()
+            - self.strain_rate * self.stats.driving_virial;
+        self.energy.driving_work += dt * (before.weight * driving_before + after.weight * driving_after);
+        // Each force booked over the part of the step it kicks, the dashpots at the velocity
+        // the kick moves the particles with (`crate::ledger`, `docs/model.md` section 5).
+        self.energy.wall_work +=
+            dt * (before.weight * (wall_power_before + box_power_before) + after.weight * wall_power_after);
+        self.energy.dissipated += dt
+            * (before.weight * (dissipation_before + excess_before)
+                + after.weight * (self.stats.dissipation + excess_after))
+            + self.stats.dissipated_work;
         self.steps += 1;
+        self.check_drift(dt)?;
         self.update_time_step();
         Ok(())
     }
@@ -1159,6 +1342,10 @@ fn probe_step<L: ContactModel>(law: &L, integrator: Integrator, kin: &Kinematics
     contact_critical_step(law, integrator, kin, &f)
 }
 
+/// What the pair loop writes per pair: the force on `j`, and its dashpot and driving parts
+/// for the books.
+type PairOuts<'a> = (&'a mut [DVec3], (&'a mut [DVec3], &'a mut [DVec3]));
+
 type ChunkResult = (ContactStats, Option<(usize, Kinematics, Symptom)>);
 
 /// Evaluates the pair list in chunks of [`CHUNK`] pairs (on rayon with the `parallel`
@@ -1169,17 +1356,20 @@ fn chunked<L: ContactModel>(
     j: &[u32],
     images: &[Image],
     states: &mut [L::State],
-    out: &mut [DVec3],
+    (out, (damping, driving)): PairOuts<'_>,
     results: &mut Vec<ChunkResult>,
 ) {
-    let one = |(c, (s, o)): (usize, (&mut [L::State], &mut [DVec3]))| {
+    let one = |(c, (s, outs)): (usize, (&mut [L::State], PairOuts<'_>))| {
         let r = c * CHUNK..(c * CHUNK + s.len());
-        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, o, r.start)
+        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, outs, r.start)
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        let chunks = states.par_chunks_mut(CHUNK).zip(out.par_chunks_mut(CHUNK));
+        let chunks = states.par_chunks_mut(CHUNK).zip(
+            out.par_chunks_mut(CHUNK)
+                .zip(damping.par_chunks_mut(CHUNK).zip(driving.par_chunks_mut(CHUNK))),
+        );
         chunks.enumerate().map(one).collect_into_vec(results);
     }
     #[cfg(not(feature = "parallel"))]
@@ -1188,7 +1378,10 @@ fn chunked<L: ContactModel>(
         results.extend(
             states
                 .chunks_mut(CHUNK)
-                .zip(out.chunks_mut(CHUNK))
+                .zip(
+                    out.chunks_mut(CHUNK)
+                        .zip(damping.chunks_mut(CHUNK).zip(driving.chunks_mut(CHUNK))),
+                )
                 .enumerate()
                 .map(one),
         );
