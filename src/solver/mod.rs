@@ -942,45 +942,27 @@ impl<L: ContactModel> Solver<L> {
             }
             stats.add(&s);
         }
+        // The books' per-particle dashpot and driving forces, gathered with the forces where
+        // some contact has them (and cleared once, when the last one went).
+        let pair_vectors = parallel::PairVectors {
+            force: &self.pair_force,
+            damping: stats.has_damping.then_some(&self.pair_damping[..]),
+            driving: stats.has_driving.then_some(&self.pair_driving[..]),
+        };
         parallel::gather(
-            &mut p.force,
+            (&mut p.force, &mut self.damping_force, &mut self.driving_force),
             &p.mass,
             g,
-            &self.pair_force,
+            &pair_vectors,
             pairs.offsets(),
             &self.in_offsets,
             &self.incoming,
         );
-        // The books' per-particle dashpot and driving forces, gathered only where some
-        // contact has them (and cleared once, when the last one went).
-        let previous = (self.stats.has_damping, self.stats.has_driving);
-        for (now, before, per_particle, per_pair) in [
-            (
-                stats.has_damping,
-                previous.0,
-                &mut self.damping_force,
-                &self.pair_damping,
-            ),
-            (
-                stats.has_driving,
-                previous.1,
-                &mut self.driving_force,
-                &self.pair_driving,
-            ),
-        ] {
-            if now {
-                parallel::gather(
-                    per_particle,
-                    &p.mass,
-                    DVec3::ZERO,
-                    per_pair,
-                    pairs.offsets(),
-                    &self.in_offsets,
-                    &self.incoming,
-                );
-            } else if before {
-                per_particle.fill(DVec3::ZERO);
-            }
+        if self.stats.has_damping && !stats.has_damping {
+            self.damping_force.fill(DVec3::ZERO);
+        }
+        if self.stats.has_driving && !stats.has_driving {
+            self.driving_force.fill(DVec3::ZERO);
         }
         let walls = self.walls.iter_mut().zip(&mut self.wall_states);
         let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);

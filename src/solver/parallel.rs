@@ -64,37 +64,116 @@ pub(crate) fn end_step(integrator: Integrator, dt: f64, v: &mut [DVec3], f: &[DV
         .for_each(|((v, f), m)| integrator.end_step(dt, v, f, m));
 }
 
-/// The pair forces gathered per particle: `force[p] = g m_p + sum (force on p as j) - sum
-/// (force on j of p's own pairs)`, the incoming pairs first, each group in pair order — the
-/// order a serial scatter over the sorted pair list would add them in.
+/// The per-pair vectors [`gather`] sums per particle: the pairs' total forces, and, for the
+/// books, their dashpot and driving parts where some contact has them.
+pub(crate) struct PairVectors<'a> {
+    /// The force on `j` of each pair.
+    pub force: &'a [DVec3],
+    /// The dashpot part of each pair's force on `j`, `None` to leave `damping` alone.
+    pub damping: Option<&'a [DVec3]>,
+    /// The driving part of each pair's force on `j`, `None` to leave `driving` alone.
+    pub driving: Option<&'a [DVec3]>,
+}
+
+/// The pair vectors gathered per particle in one pass over the pair list: `force[p] = g m_p +
+/// sum (force on p as j) - sum (force on j of p's own pairs)`, the incoming pairs first, each
+/// group in pair order — the order a serial scatter over the sorted pair list would add them
+/// in — and the dashpot and driving parts into `damping` and `driving` the same way (without
+/// gravity) when `pairs` has them.
 ///
 /// `out_offsets` is the pair list's CSR (pairs `k` with `i = p` in `out_offsets[p]..[p+1]`),
 /// `in_offsets`/`incoming` its transpose (pair indices with `j = p`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gather(
-    force: &mut [DVec3],
+    (force, damping, driving): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
     mass: &[f64],
     gravity: DVec3,
-    pair_force: &[DVec3],
+    pairs: &PairVectors<'_>,
     out_offsets: &[u32],
     in_offsets: &[u32],
     incoming: &[u32],
 ) {
-    let one = |(c, (f, m)): (usize, (&mut [DVec3], &[f64]))| {
-        let first = c * PARTICLE_CHUNK;
-        for (q, (f, m)) in f.iter_mut().zip(m).enumerate() {
+    // One monomorphised loop per combination, so that the pair loop has no branch.
+    match (pairs.damping, pairs.driving) {
+        (None, None) => gather_n(
+            [force],
+            mass,
+            [gravity],
+            [pairs.force],
+            (out_offsets, in_offsets, incoming),
+        ),
+        (Some(d), None) => gather_n(
+            [force, damping],
+            mass,
+            [gravity, DVec3::ZERO],
+            [pairs.force, d],
+            (out_offsets, in_offsets, incoming),
+        ),
+        (None, Some(g)) => gather_n(
+            [force, driving],
+            mass,
+            [gravity, DVec3::ZERO],
+            [pairs.force, g],
+            (out_offsets, in_offsets, incoming),
+        ),
+        (Some(d), Some(g)) => gather_n(
+            [force, damping, driving],
+            mass,
+            [gravity, DVec3::ZERO, DVec3::ZERO],
+            [pairs.force, d, g],
+            (out_offsets, in_offsets, incoming),
+        ),
+    }
+}
+
+/// [`gather`] of `N` per-pair arrays `pair[a]` into `out[a]`, each starting from
+/// `field[a] m_p`.
+fn gather_n<const N: usize>(
+    out: [&mut [DVec3]; N],
+    mass: &[f64],
+    field: [DVec3; N],
+    pair: [&[DVec3]; N],
+    (out_offsets, in_offsets, incoming): (&[u32], &[u32], &[u32]),
+) {
+    let one = |first: usize, out: &mut [&mut [DVec3]; N]| {
+        for q in 0..out[0].len() {
             let p = first + q;
-            let mut sum = gravity * *m;
+            let m = mass[p];
+            let mut sum = field.map(|g| g * m);
             for &k in &incoming[in_offsets[p] as usize..in_offsets[p + 1] as usize] {
-                sum += pair_force[k as usize];
+                for a in 0..N {
+                    sum[a] += pair[a][k as usize];
+                }
             }
-            for pf in &pair_force[out_offsets[p] as usize..out_offsets[p + 1] as usize] {
-                sum -= *pf;
+            for k in out_offsets[p] as usize..out_offsets[p + 1] as usize {
+                for a in 0..N {
+                    sum[a] -= pair[a][k];
+                }
             }
-            *f = sum;
+            for a in 0..N {
+                out[a][q] = sum[a];
+            }
         }
     };
-    chunks_mut(force).zip(chunks(mass)).enumerate().for_each(one);
+    let n = mass.len();
+    let mut parts: Vec<[&mut [DVec3]; N]> = Vec::with_capacity(n.div_ceil(PARTICLE_CHUNK));
+    let mut rest = out;
+    while !rest[0].is_empty() {
+        let take = rest[0].len().min(PARTICLE_CHUNK);
+        let mut split = rest.map(|s| s.split_at_mut(take));
+        parts.push(split.each_mut().map(|(head, _)| core::mem::take(head)));
+        rest = split.map(|(_, tail)| tail);
+    }
+    #[cfg(feature = "parallel")]
+    parts
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(c, mut o)| one(c * PARTICLE_CHUNK, &mut o));
+    #[cfg(not(feature = "parallel"))]
+    parts
+        .into_iter()
+        .enumerate()
+        .for_each(|(c, mut o)| one(c * PARTICLE_CHUNK, &mut o));
 }
 
 /// The transpose of a pair list: for each particle, the indices of the pairs in which it is
