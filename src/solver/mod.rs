@@ -1069,25 +1069,6 @@ impl<L: ContactModel> Solver<L> {
         Ok(power)
     }
 
-    /// The books' particle terms of the evaluation taking `part` of a step of `dt`: the
-    /// dashpots' excess over what they took from the particles, and the driving forces' power
-    /// on them (`crate::ledger`).
-    fn kick_terms(&self, part: ledger::Part, dt: f64) -> (f64, f64) {
-        let p = &self.particles;
-        let excess = if self.stats.has_damping {
-            let d = &self.damping_force;
-            ledger::dashpot_excess(part, dt, d, &p.force_velocity, &p.velocity, &p.force, &p.inv_mass)
-        } else {
-            0.0
-        };
-        let driving = if self.stats.has_driving {
-            ledger::force_power(part, dt, &self.driving_force, &p.velocity, &p.force, &p.inv_mass)
-        } else {
-            0.0
-        };
-        (excess, driving)
-    }
-
     /// The slow-blow-up check of the books after a step of `dt`.
     fn check_drift(&mut self, dt: f64) -> Result<(), EnergyDrift> {
         let Some(mut monitor) = self.drift else {
@@ -1196,10 +1177,9 @@ impl<L: ContactModel> Solver<L> {
         let strain_rate_seen = self.strain_rate;
         let box_power_before = self.servo_box(dt)?;
         let (before, after) = ledger::parts(integrator);
-        let (excess_before, driving_before) = self.kick_terms(before, dt);
-        let mut driving_before = driving_before - self.strain_rate * self.stats.driving_virial;
+        let books = kick_inputs(before, &self.stats, &self.damping_force, &self.driving_force);
         let p = &mut self.particles;
-        parallel::begin_step(
+        let (excess_before, driving_before) = parallel::begin_step(
             integrator,
             dt,
             &mut p.position,
@@ -1207,7 +1187,9 @@ impl<L: ContactModel> Solver<L> {
             &p.force,
             &p.inv_mass,
             &mut p.force_velocity,
+            &books,
         );
+        let mut driving_before = driving_before - self.strain_rate * self.stats.driving_virial;
         let mut wall_power_before = 0.0;
         let mut excess_before =
             excess_before + self.stats.damping_virial * (strain_rate_seen - self.strain_rate);
@@ -1229,9 +1211,16 @@ impl<L: ContactModel> Solver<L> {
         }
         let dissipation_before = self.stats.dissipation;
         self.evaluate_forces(dt)?;
+        let books = kick_inputs(after, &self.stats, &self.damping_force, &self.driving_force);
         let p = &mut self.particles;
-        parallel::end_step(integrator, dt, &mut p.velocity, &p.force, &p.inv_mass);
-        let (excess_after, driving_after) = self.kick_terms(after, dt);
+        let (excess_after, driving_after) = parallel::end_step(
+            integrator,
+            dt,
+            (&mut p.velocity, &p.force_velocity),
+            &p.force,
+            &p.inv_mass,
+            &books,
+        );
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
         let driving_after = driving_after
@@ -1322,6 +1311,22 @@ fn probe_step<L: ContactModel>(law: &L, integrator: Integrator, kin: &Kinematics
     let mut state = L::State::default();
     let f = law.evaluate(kin, &mut state, step);
     contact_critical_step(law, integrator, kin, &f)
+}
+
+/// The books' per-particle inputs of the evaluation taking `part` of a step: the dashpot
+/// and driving forces on the particles where some contact of `stats` has them
+/// (`crate::ledger`).
+fn kick_inputs<'a>(
+    part: ledger::Part,
+    stats: &ContactStats,
+    damping: &'a [DVec3],
+    driving: &'a [DVec3],
+) -> parallel::KickInputs<'a> {
+    parallel::KickInputs {
+        part,
+        damping: stats.has_damping.then_some(damping),
+        driving: stats.has_driving.then_some(driving),
+    }
 }
 
 /// What the pair loop writes per pair: the force on `j`, and its dashpot and driving parts

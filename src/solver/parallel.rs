@@ -3,6 +3,7 @@
 //! so the result is the same whatever the number of threads.
 
 use crate::integrate::Integrator;
+use crate::ledger::{self, Part};
 use glam::DVec3;
 
 /// Particles per work unit of the per-particle passes.
@@ -38,7 +39,45 @@ fn chunks_mut<T>(s: &mut [T]) -> core::slice::ChunksMut<'_, T> {
     s.chunks_mut(PARTICLE_CHUNK)
 }
 
-/// [`Integrator::begin_step`] over the arrays, chunk by chunk.
+/// The books' per-particle inputs of one evaluation ([`crate::ledger`]): its part of the step,
+/// and the dashpot and driving forces on the particles, `None` where no contact has them.
+pub(crate) struct KickInputs<'a> {
+    /// The part of the step the evaluation's force kicks.
+    pub part: Part,
+    /// The dashpot forces on the particles.
+    pub damping: Option<&'a [DVec3]>,
+    /// The driving forces on the particles.
+    pub driving: Option<&'a [DVec3]>,
+}
+
+impl KickInputs<'_> {
+    /// The books' particle terms over the particles `r`: the dashpots' excess and the driving
+    /// forces' power ([`ledger::dashpot_excess`], [`ledger::force_power`]).
+    fn terms(
+        &self,
+        dt: f64,
+        r: core::ops::Range<usize>,
+        (v_force, v, f, inv_mass): (&[DVec3], &[DVec3], &[DVec3], &[f64]),
+    ) -> (f64, f64) {
+        let excess = self.damping.map_or(0.0, |d| {
+            ledger::dashpot_excess(self.part, dt, &d[r.clone()], v_force, v, f, inv_mass)
+        });
+        let driving = self
+            .driving
+            .map_or(0.0, |g| ledger::force_power(self.part, dt, &g[r], v, f, inv_mass));
+        (excess, driving)
+    }
+}
+
+/// Per-chunk results summed in chunk order, whatever the number of threads.
+fn sum_in_order(terms: &[(f64, f64)]) -> (f64, f64) {
+    terms.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y))
+}
+
+/// [`Integrator::begin_step`] over the arrays, chunk by chunk, each chunk first taking the
+/// books' terms of the evaluation that starts the step (from the velocities before the kick);
+/// returns those terms (dashpot excess, driving power; W).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn begin_step(
     integrator: Integrator,
     dt: f64,
@@ -47,21 +86,47 @@ pub(crate) fn begin_step(
     f: &[DVec3],
     inv_mass: &[f64],
     v_force: &mut [DVec3],
-) {
-    chunks_mut(x)
+    books: &KickInputs<'_>,
+) -> (f64, f64) {
+    let terms: Vec<(f64, f64)> = chunks_mut(x)
         .zip(chunks_mut(v))
         .zip(chunks(f))
         .zip(chunks(inv_mass))
         .zip(chunks_mut(v_force))
-        .for_each(|((((x, v), f), m), vf)| integrator.begin_step(dt, x, v, f, m, vf));
+        .enumerate()
+        .map(|(c, ((((x, v), f), m), vf))| {
+            let r = c * PARTICLE_CHUNK..c * PARTICLE_CHUNK + x.len();
+            let terms = books.terms(dt, r, (vf, v, f, m));
+            integrator.begin_step(dt, x, v, f, m, vf);
+            terms
+        })
+        .collect();
+    sum_in_order(&terms)
 }
 
-/// [`Integrator::end_step`] over the arrays, chunk by chunk.
-pub(crate) fn end_step(integrator: Integrator, dt: f64, v: &mut [DVec3], f: &[DVec3], inv_mass: &[f64]) {
-    chunks_mut(v)
+/// [`Integrator::end_step`] over the arrays, chunk by chunk, each chunk then taking the
+/// books' terms of the evaluation that ends the step (from the velocities after the kick);
+/// returns those terms (dashpot excess, driving power; W).
+pub(crate) fn end_step(
+    integrator: Integrator,
+    dt: f64,
+    (v, v_force): (&mut [DVec3], &[DVec3]),
+    f: &[DVec3],
+    inv_mass: &[f64],
+    books: &KickInputs<'_>,
+) -> (f64, f64) {
+    let terms: Vec<(f64, f64)> = chunks_mut(v)
+        .zip(chunks(v_force))
         .zip(chunks(f))
         .zip(chunks(inv_mass))
-        .for_each(|((v, f), m)| integrator.end_step(dt, v, f, m));
+        .enumerate()
+        .map(|(c, (((v, vf), f), m))| {
+            integrator.end_step(dt, v, f, m);
+            let r = c * PARTICLE_CHUNK..c * PARTICLE_CHUNK + v.len();
+            books.terms(dt, r, (vf, v, f, m))
+        })
+        .collect();
+    sum_in_order(&terms)
 }
 
 /// The per-pair vectors [`gather`] sums per particle: the pairs' total forces, and, for the
