@@ -193,6 +193,8 @@ pub(crate) fn gather(
 
 /// [`gather`] of `N` per-pair arrays `pair[a]` into `out[a]`, each starting from
 /// `field[a] m_p`.
+// The pair index `k` reads all `N` arrays at once, which an iterator over one of them would not.
+#[allow(clippy::needless_range_loop)]
 fn gather_n<const N: usize>(
     out: [&mut [DVec3]; N],
     mass: &[f64],
