@@ -55,6 +55,7 @@ pub mod solver;
 #[cfg(feature = "serde")]
 pub mod spec;
 pub mod stability;
+pub mod step_control;
 
 pub use error::ParameterError;
 pub use geometry::Kinematics;
