@@ -39,10 +39,10 @@ const TEMPERATURE: f64 = 1673.0;
 const STIFF: f64 = 1e7;
 /// The constant compressive load of the loaded runs, N (`P/pi` is 5.4 times `gamma_s A`).
 const LOAD: f64 = 1e-3;
-/// Step tolerance of the quasi-static model in the comparisons with the exact solution. The
-/// default 1e-6 misses 1e-4 (measured 1.07e-4 at `a = 0.9 a_eq`): the model is first order
-/// (implicit Euler in the overlap) with step-doubling control, so its global error goes as
-/// `sqrt(tolerance)` (see `quasi_static_error_is_the_step_control`).
+/// Step tolerance of the quasi-static model in the tight comparisons with the exact solution
+/// (the default is 1e-5). The model is third order (local Richardson extrapolation of implicit
+/// Euler steps) and its error estimate second order: the global error is proportional to the
+/// tolerance and below it (see `quasi_static_error_follows_the_tolerance`).
 const QS_TOLERANCE: f64 = 1e-7;
 
 /// docs/model.md §7 with the spring `k` (N/m).
@@ -156,30 +156,42 @@ fn quasi_static_against_exact(
     })
     .expect("quasi-static run");
     d.steps = (summary.steps, summary.rejected);
-    // The window was covered from end to end.
+    // The window was covered from end to end: the first sample within a step of its start
+    // (the default tolerance takes steps of up to 10 % of the time), the last at its end.
     assert!(
-        d.range.0 < 0.101 && d.range.1 > 0.9 * a_eq / r_s * (1.0 - 1e-9),
+        d.range.0 < 0.11 && d.range.1 > 0.9 * a_eq / r_s * (1.0 - 1e-9),
         "{d:?}"
     );
-    assert!(d.samples > 100, "{d:?}");
+    assert!(d.samples >= 10, "{d:?}");
     d
 }
 
-/// Both temperature histories for one pair and load, each within 1e-4 relative.
+/// Both temperature histories for one pair and load: within the default tolerance (1e-5)
+/// relative at it, and within 1e-5 at [`QS_TOLERANCE`], where the elastic part of the overlap
+/// dominates.
 fn check_quasi_static(name: &str, law: &Sintering, radii: [f64; 2], load: f64) {
+    let default = QuasiStaticOptions::default().tolerance;
     for (history, temperature) in [
         ("constant", constant_temperature()),
         ("ramped", ramped_temperature()),
     ] {
-        let d = quasi_static_against_exact(law, radii, load, &temperature, QS_TOLERANCE);
-        println!(
-            "quasi-static {name}, {history} T: max |a/a_exact - 1| = {:.3e} at a/R_s = {:.3} \
-             ({} samples over a/R_s in [{:.3}, {:.3}], {} steps, {} rejected); \
-             neck of u_v alone: {:.3e}",
-            d.worst, d.at, d.samples, d.range.0, d.range.1, d.steps.0, d.steps.1, d.worst_viscous
-        );
-        // Aim: 1e-4 relative over a/R_s in [0.1, 0.9 a_eq/R_s], k_n = 1e7 N/m.
-        assert!(d.worst <= 1e-4, "{name}, {history}: {d:?}");
+        for (tolerance, bound) in [(default, default), (QS_TOLERANCE, 1e-5)] {
+            let d = quasi_static_against_exact(law, radii, load, &temperature, tolerance);
+            println!(
+                "quasi-static {name}, {history} T, tolerance {tolerance:.0e}: max |a/a_exact - 1| = \
+                 {:.3e} at a/R_s = {:.3} ({} samples over a/R_s in [{:.3}, {:.3}], {} steps, {} \
+                 rejected); neck of u_v alone: {:.3e}",
+                d.worst, d.at, d.samples, d.range.0, d.range.1, d.steps.0, d.steps.1, d.worst_viscous
+            );
+            // Over a/R_s in [0.1, 0.9 a_eq/R_s], k_n = 1e7 N/m: the aim was 1e-4; the default
+            // tolerance gives below it (measured at most 2.0e-6); at the tight one the elastic
+            // part of the overlap bounds what can be asked (`eps` of the module documentation
+            // is 6e-6 at a = 0.1 R; measured at most 1.7e-6).
+            assert!(
+                d.worst <= bound,
+                "{name}, {history}, tolerance {tolerance:e}: {d:?}"
+            );
+        }
     }
 }
 
@@ -218,27 +230,153 @@ fn quasi_static_unequal_smaller_sintering_radius_matches_exact() {
     check_quasi_static("1 mN, unequal, R_s = min r", &law, [RADIUS, 2.5 * RADIUS], LOAD);
 }
 
-/// Why the default tolerance (1e-6) is not enough for 1e-4: the deviation is the step control's
-/// (it shrinks with the tolerance, about as its square root for this first-order model) and
-/// not the elastic offset (a spring 100 times stiffer changes it by less than 1 %).
+/// What the tolerance means: on a pair whose spring is stiff enough that the model's own
+/// error dominates (k_n = 1e9 N/m, free, equal radii), the worst neck error over the window is
+/// below the tolerance and falls with the step count at second order or better.
 #[test]
-fn quasi_static_error_is_the_step_control() {
+fn quasi_static_error_follows_the_tolerance() {
     let (radii, temperature) = ([RADIUS, RADIUS], constant_temperature());
-    let coarse = quasi_static_against_exact(&law(STIFF), radii, 0.0, &temperature, 1e-5);
-    let default = quasi_static_against_exact(&law(STIFF), radii, 0.0, &temperature, 1e-6);
-    let stiffer = quasi_static_against_exact(&law(100.0 * STIFF), radii, 0.0, &temperature, 1e-6);
+    let mut points = Vec::new();
+    for tolerance in [1e-4, 1e-5, 1e-6, 1e-7] {
+        let d = quasi_static_against_exact(&law(100.0 * STIFF), radii, 0.0, &temperature, tolerance);
+        println!(
+            "quasi-static free, equal, k_n = 1e9 N/m, tolerance {tolerance:.0e}: {} steps ({} \
+             rejected), max |a/a_exact - 1| = {:.3e} at a/R_s = {:.3} (error/tolerance {:.2})",
+            d.steps.0,
+            d.steps.1,
+            d.worst,
+            d.at,
+            d.worst / tolerance
+        );
+        // The global error stays below the (per-step) tolerance.
+        assert!(d.worst <= tolerance, "tolerance {tolerance:e}: {d:?}");
+        points.push((1.0 / d.steps.0 as f64, d.worst));
+    }
+    let order = convergence_order(&points);
+    println!("order of the worst error in the step count: {order:.3}");
+    assert!(order >= 1.9, "{points:?}: order {order}");
+}
+
+// ------------------------------------------------------------------------------------------
+// 1b. The main job's pair (`sinterdem pair` without options)
+// ------------------------------------------------------------------------------------------
+
+/// What a quasi-static run of the main job's study measured.
+#[derive(Debug)]
+struct MainJobRun {
+    steps: u64,
+    rejected: u64,
+    /// Final neck, m.
+    neck: f64,
+    /// Final `a/a_exact - 1`, the exact neck started (as `sinterdem pair` starts it) at the last
+    /// step before the end of the blend, from the model's overlap there.
+    deviation: f64,
+}
+
+/// The main job's study (`PairSpec::default()`, the `sinterdem pair` default), with the spring
+/// `stiffness` (N/m) if given, solved quasi-statically at `tolerance`.
+fn main_job(stiffness: Option<f64>, tolerance: f64) -> MainJobRun {
+    let mut spec = PairSpec::default();
+    if let Some(k) = stiffness {
+        spec.contact.stiffness = k;
+    }
+    let study = spec.build().expect("the built-in study");
+    let (kv, sintering, ramp) = study.laws();
+    let blend = Blend::new(kv, sintering, ramp.expect("the built-in study blends")).expect("valid ramp");
+    let t0 = study.sintering_start() + study.transition_time();
+    let mut options = study.quasi_static_options();
+    options.tolerance = tolerance;
+    let mut start = None;
+    let summary = quasi_static(
+        &study.setup(),
+        &blend,
+        &options,
+        study.end_time(),
+        |s: &Sample| {
+            if s.time <= t0 {
+                start = Some(*s);
+            }
+        },
+    )
+    .expect("quasi-static run");
+    let start: Sample = start.expect("a step before the end of the blend");
+    let load = study.constant_load().expect("a constant load");
+    let exact = ExactNeck::new(&sintering, &contact(study.setup().radii, start.overlap), load)
+        .and_then(|e| e.with_start_time(start.time))
+        .expect("valid reference");
+    let a = exact.neck_at(study.end_time(), &study.temperature());
+    MainJobRun {
+        steps: summary.steps,
+        rejected: summary.rejected,
+        neck: summary.last.neck_radius,
+        deviation: summary.last.neck_radius / a - 1.0,
+    }
+}
+
+/// The aims on the main job's pair: within 1e-4 of `pair::exact` in at most 300 steps (at
+/// the default tolerance), and within 1e-6 in at most 3000.
+///
+/// With the study's spring (1e6 N/m) the converged model itself differs from the rigid-spring
+/// `pair::exact` by the elastic part of the overlap, measured +2.47e-6 at the end: there the
+/// second aim is checked against the converged model (tolerance 1e-8), and against
+/// `pair::exact` on the same study with a spring of 1e9 N/m, where that part is 1000 times
+/// smaller.
+#[test]
+fn main_job_meets_the_step_aims() {
+    let default = QuasiStaticOptions::default().tolerance;
+    let run = main_job(None, default);
     println!(
-        "quasi-static free, equal: max deviation {:.3e} (tolerance 1e-5), {:.3e} (1e-6, the \
-         default), {:.3e} (1e-6, k_n = 1e9 N/m)",
-        coarse.worst, default.worst, stiffer.worst
+        "main job, default tolerance {default:.0e}: {} steps ({} rejected), a/a_exact - 1 = {:+.3e}",
+        run.steps, run.rejected, run.deviation
     );
-    // A tenfold tighter tolerance at least halves the deviation (sqrt(10) = 3.16 expected).
-    assert!(default.worst < 0.5 * coarse.worst, "{coarse:?} {default:?}");
-    // The elastic offset does not matter to the total-overlap neck: within 1 %.
+    assert!(run.steps <= 300 && run.deviation.abs() <= 1e-4, "{run:?}");
+
+    let converged = main_job(None, 1e-8);
+    let tight = main_job(None, 1e-6);
+    let own = tight.neck / converged.neck - 1.0;
+    println!(
+        "main job, tolerance 1e-6: {} steps, a/a_converged - 1 = {own:+.3e}; converged \
+         (tolerance 1e-8, {} steps) against pair::exact: {:+.3e}",
+        tight.steps, converged.steps, converged.deviation
+    );
     assert!(
-        (stiffer.worst / default.worst - 1.0).abs() < 0.01,
-        "{default:?} {stiffer:?}"
+        tight.steps <= 3000 && own.abs() <= 1e-6,
+        "{tight:?} {converged:?}"
     );
+    // The floor is the elastic part: 1e-6 to 5e-6 with the study's spring ...
+    assert!((1e-6..5e-6).contains(&converged.deviation), "{converged:?}");
+
+    let stiff = main_job(Some(1e9), 1e-6);
+    println!(
+        "main job with k_n = 1e9 N/m, tolerance 1e-6: {} steps ({} rejected), a/a_exact - 1 = {:+.3e}",
+        stiff.steps, stiff.rejected, stiff.deviation
+    );
+    // ... and with a stiff spring the model meets pair::exact itself.
+    assert!(stiff.steps <= 3000 && stiff.deviation.abs() <= 1e-6, "{stiff:?}");
+}
+
+/// The convergence order measured by a tolerance sweep on the main job's pair: the final
+/// neck's error against the converged model falls with the step count at second order or
+/// better, and stays below the tolerance.
+#[test]
+fn main_job_converges_at_second_order_or_better() {
+    let converged = main_job(None, 1e-9);
+    let mut points = Vec::new();
+    for tolerance in [1e-4, 1e-5, 1e-6, 1e-7] {
+        let run = main_job(None, tolerance);
+        let error = run.neck / converged.neck - 1.0;
+        println!(
+            "main job, tolerance {tolerance:.0e}: {} steps, a/a_converged - 1 = {error:+.3e} \
+             (error/tolerance {:.2})",
+            run.steps,
+            error.abs() / tolerance
+        );
+        assert!(error.abs() <= tolerance, "tolerance {tolerance:e}: {run:?}");
+        points.push((1.0 / run.steps as f64, error));
+    }
+    let order = convergence_order(&points);
+    println!("order of the final error in the step count: {order:.3}");
+    assert!(order >= 1.9, "{points:?}: order {order}");
 }
 
 // ------------------------------------------------------------------------------------------

@@ -42,8 +42,9 @@ force_driving,force_damping,force_elastic,viscosity,temperature,external_force,d
 kinetic_energy,reference_neck_radius";
 
 /// A pair study of the built-in default shortened to 60 s: compaction, the blend and fifty
-/// seconds of sintering under the load.
-const SHORT_PAIR: &str = "[process]\nend_time = 60.0\n[numerics]\ntolerance = 1e-5\n";
+/// seconds of sintering under the load, at a tolerance tight enough for a few hundred steps
+/// (the default 1e-5 takes about 100).
+const SHORT_PAIR: &str = "[process]\nend_time = 60.0\n[numerics]\ntolerance = 1e-7\n";
 
 #[test]
 fn help_of_every_subcommand_names_its_options() {

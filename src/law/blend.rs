@@ -232,6 +232,37 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         mix(w, &fa, &fb)
     }
 
+    /// Both laws started carrying `force` (N), as far as each can: before the ramp the first
+    /// law alone (its own [`activate`](ContactModel::activate)); on the ramp the first law,
+    /// and the second carrying what the first does not, `(force - (1 - w) F_first)/w` (at
+    /// `w = 0` the first law's force, as [`evaluate`](ContactModel::evaluate) activates it);
+    /// after the ramp the second law alone. The blend then carries `force` wherever its
+    /// second law can carry any force (a Maxwell branch can).
+    fn activate(&self, kin: &Kinematics, step: &Step, force: f64) -> (Self::State, ContactForce) {
+        let (first, fa) = self.first.activate(kin, step, force);
+        if !self.ramp.started(step) {
+            let state = BlendState {
+                first,
+                second: B::State::default(),
+                active: false,
+            };
+            return (state, fa);
+        }
+        let w = self.ramp.weight(step);
+        let carried = if w > 0.0 {
+            (force - (1.0 - w) * fa.total) / w
+        } else {
+            fa.total
+        };
+        let (second, fb) = self.second.activate(kin, step, carried);
+        let state = BlendState {
+            first,
+            second,
+            active: true,
+        };
+        (state, if w >= 1.0 { fb } else { mix(w, &fa, &fb) })
+    }
+
     fn prepare(&mut self, step: &Step) {
         self.first.prepare(step);
         self.second.prepare(step);
