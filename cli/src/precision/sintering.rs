@@ -21,16 +21,40 @@ const NECK_TARGET: f64 = 0.5;
 /// overlap (which the rigid-spring reference does not have) is 1.5e-5 of it at `a/R = 0.5`.
 const SINTER_STIFFNESS: f64 = 1.0e7;
 
-/// First time in s at which the observed neck reaches `target` (m), interpolated linearly
-/// between samples; NaN when it never does.
+/// First time in s at which the observed neck reaches `target` (m), interpolated between
+/// samples; NaN when it never does. The time is the cubic through the four samples around the
+/// crossing, as a function of the neck, where those increase (a run of long steps, such as
+/// the quasi-static model's, would otherwise measure the linear interpolation's error, 1e-3
+/// at steps of 10 % of the time); linear between the two samples otherwise.
 fn crossing(samples: &[(f64, f64)], target: f64) -> f64 {
-    samples
+    let Some(i) = samples
         .windows(2)
-        .find(|w| w[0].1 < target && w[1].1 >= target)
-        .map_or(f64::NAN, |w| {
-            let s = (target - w[0].1) / (w[1].1 - w[0].1);
-            w[0].0 + s * (w[1].0 - w[0].0)
+        .position(|w| w[0].1 < target && w[1].1 >= target)
+    else {
+        return f64::NAN;
+    };
+    let (w0, w1) = (samples[i], samples[i + 1]);
+    let linear = w0.0 + (target - w0.1) / (w1.1 - w0.1) * (w1.0 - w0.0);
+    let Some(points) = i.checked_sub(1).and_then(|j| samples.get(j..j + 4)) else {
+        return linear;
+    };
+    if !points.windows(2).all(|w| w[1].1 > w[0].1) {
+        return linear;
+    }
+    // Lagrange's form of the cubic t(a) through the four points, at a = target.
+    points
+        .iter()
+        .enumerate()
+        .map(|(j, &(t, a))| {
+            let weight: f64 = points
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| k != j)
+                .map(|(_, &(_, b))| (target - b) / (a - b))
+                .product();
+            weight * t
         })
+        .sum()
 }
 
 /// Runs `model` (a two-particle run reporting its samples to the observer it is handed) once
@@ -185,4 +209,33 @@ pub fn sintering_study(options: &Options) -> anyhow::Result<()> {
         chart::render(&[panel]).as_bytes(),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::crossing;
+
+    /// A neck growing as `a = t^(1/6)` sampled at steps of 25 % of the time: the cubic finds
+    /// the crossing to 1e-4, the linear interpolation is 1e-3 off.
+    #[test]
+    fn crossing_is_the_cubic_through_four_samples() {
+        let samples: Vec<(f64, f64)> = (0..12)
+            .map(|i| {
+                let t = 0.2 * 1.25_f64.powi(i);
+                (t, t.powf(1.0 / 6.0))
+            })
+            .collect();
+        let target = 0.9_f64; // reached at t = 0.9^6
+        let t = crossing(&samples, target);
+        assert!((t / target.powi(6) - 1.0).abs() < 1e-4, "{t}");
+        // With only the two samples around the crossing, the linear interpolation.
+        let i = samples.iter().position(|s| s.1 >= target).expect("crossed");
+        let linear = crossing(&samples[i - 1..=i], target);
+        assert!((linear / target.powi(6) - 1.0).abs() > 1e-3, "{linear}");
+        // A neck that does not increase over the four samples falls back to it too.
+        let mut wobbly = samples.clone();
+        wobbly[i - 2].1 = wobbly[i - 1].1 + 1e-9;
+        assert_eq!(crossing(&wobbly, target), linear);
+        assert!(crossing(&samples, 10.0).is_nan());
+    }
 }
