@@ -270,9 +270,9 @@ fn force_scale(force: &ContactForce, load: f64) -> f64 {
 /// carrying the load (in the quasi-static pair the contact force is the load), at the
 /// extrapolated end-of-step rate. A law whose `activate` does not carry the load there to
 /// within the tolerance (a state that the overlap and the force do not determine, e.g. the
-/// default `activate` of a law with a history, or a rate-dependent law far from a steady
-/// rate) keeps the finest level instead, four implicit steps of `dt/4`, and that step is
-/// controlled by their own first-order estimate `u_{dt/4} - u_{dt/2}`. The contact starts from
+/// default `activate` of a law with a history) keeps the finest level instead, four implicit
+/// steps of `dt/4`, and that step is controlled by their own first-order estimate
+/// `u_{dt/4} - u_{dt/2}`. The contact starts from
 /// the state that carries `P(0)`.
 ///
 /// # Errors
@@ -451,5 +451,68 @@ mod tests {
         let order = convergence_order(&points[2..]);
         println!("order {order:.3} (over 64 to 256 steps)");
         assert!(order > 2.8, "{points:?}: order {order}");
+    }
+
+    /// The sintering law without its `activate`: the default starts from a fresh state, which
+    /// does not carry the load, so no step can be extrapolated.
+    #[derive(Clone)]
+    struct Forgetful(Sintering);
+
+    impl ContactModel for Forgetful {
+        type State = <Sintering as ContactModel>::State;
+        fn name(&self) -> &'static str {
+            "forgetful"
+        }
+        fn evaluate(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> ContactForce {
+            self.0.evaluate(kin, state, step)
+        }
+        fn neck_radius(&self, kin: &Kinematics, state: &Self::State) -> f64 {
+            ContactModel::neck_radius(&self.0, kin, state)
+        }
+    }
+
+    /// A law whose state cannot be rebuilt keeps the finest level under its own first-order
+    /// estimate: more steps, and still within the tolerance's square root of the converged
+    /// model. (The spring is the soft default, 1e4 N/m: with a stiff one the fresh state of the
+    /// default `activate` relaxes to the load within the step and would carry it.)
+    #[test]
+    fn a_law_that_cannot_be_rebuilt_falls_back_to_first_order() {
+        let law = Sintering::new(SinteringParams::default()).expect("valid law");
+        let r = 10e-6;
+        let kin0 = Kinematics::new(0.0, 0.0, r, r, 1.0, 1.0);
+        let a0 = 0.1 * law.sintering_radius(&kin0);
+        let u0 = a0 * a0 / law.neck_kappa(&kin0);
+        let temperature = Schedule::temperature(1673.0).expect("valid");
+        let setup = PairSetup {
+            radii: [r, r],
+            density: 5900.0,
+            initial_overlap: u0,
+            temperature: temperature.clone(),
+            external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).expect("valid"),
+        };
+        let exact = ExactNeck::new(&law, &setup.kinematics(u0, 0.0, [1.0, 1.0]), 0.0).expect("valid");
+        let end = exact.time_at_neck(0.3 * r, &temperature);
+        let options = QuasiStaticOptions::default();
+        let tight = QuasiStaticOptions {
+            tolerance: 1e-9,
+            ..options
+        };
+        let converged = quasi_static(&setup, &law, &tight, end, |_| {}).expect("runs");
+        let rebuilt = quasi_static(&setup, &law, &options, end, |_| {}).expect("runs");
+        let forgetful = quasi_static(&setup, &Forgetful(law), &options, end, |_| {}).expect("runs");
+        let errors = [&rebuilt, &forgetful].map(|s| s.last.neck_radius / converged.last.neck_radius - 1.0);
+        println!(
+            "tolerance 1e-5: extrapolated {} steps, a/a_converged - 1 = {:+.3e}; fallen back {} \
+             steps, {:+.3e}",
+            rebuilt.steps, errors[0], forgetful.steps, errors[1]
+        );
+        assert!(
+            forgetful.steps > 2 * rebuilt.steps,
+            "{} {}",
+            forgetful.steps,
+            rebuilt.steps
+        );
+        assert!(errors[0].abs() <= options.tolerance, "{errors:?}");
+        assert!(errors[1].abs() <= options.tolerance.sqrt(), "{errors:?}");
     }
 }
