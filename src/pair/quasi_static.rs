@@ -404,6 +404,24 @@ mod tests {
         assert!((top - (exact + c3 * h * h * h / 8.0)).abs() < 1e-15, "{top}");
     }
 
+    /// Two free spheres of 10 um at 1673 K from the neck `a0 = 0.1 R`, the exact neck of
+    /// `law` from there, and `R` (m).
+    fn free_pair(law: &Sintering) -> (PairSetup, ExactNeck, f64) {
+        let r = 10e-6;
+        let kin0 = Kinematics::new(0.0, 0.0, r, r, 1.0, 1.0);
+        let a0 = 0.1 * law.sintering_radius(&kin0);
+        let u0 = a0 * a0 / law.neck_kappa(&kin0);
+        let setup = PairSetup {
+            radii: [r, r],
+            density: 5900.0,
+            initial_overlap: u0,
+            temperature: Schedule::temperature(1673.0).expect("valid"),
+            external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).expect("valid"),
+        };
+        let exact = ExactNeck::new(law, &setup.kinematics(u0, 0.0, [1.0, 1.0]), 0.0).expect("valid");
+        (setup, exact, r)
+    }
+
     /// Fixed steps on a smooth grid (no step control): the extrapolated step converges at
     /// third order against the exact neck (a spring of 1e12 N/m makes the elastic part of the
     /// overlap, which the exact solution does not have, negligible).
@@ -414,19 +432,9 @@ mod tests {
             ..SinteringParams::default()
         })
         .expect("valid law");
-        let r = 10e-6;
-        let kin0 = Kinematics::new(0.0, 0.0, r, r, 1.0, 1.0);
-        let a0 = 0.1 * law.sintering_radius(&kin0);
-        let u0 = a0 * a0 / law.neck_kappa(&kin0);
-        let temperature = Schedule::temperature(1673.0).expect("valid");
-        let setup = PairSetup {
-            radii: [r, r],
-            density: 5900.0,
-            initial_overlap: u0,
-            temperature: temperature.clone(),
-            external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).expect("valid"),
-        };
-        let exact = ExactNeck::new(&law, &setup.kinematics(u0, 0.0, [1.0, 1.0]), 0.0).expect("valid");
+        let (setup, exact, r) = free_pair(&law);
+        let (u0, temperature) = (setup.initial_overlap, setup.temperature.clone());
+        let a0 = exact.neck_of_theta(0.0);
         let mut points = Vec::new();
         let a_end = 0.3 * r;
         for n in [16usize, 32, 64, 128, 256] {
@@ -478,19 +486,8 @@ mod tests {
     #[test]
     fn a_law_that_cannot_be_rebuilt_falls_back_to_first_order() {
         let law = Sintering::new(SinteringParams::default()).expect("valid law");
-        let r = 10e-6;
-        let kin0 = Kinematics::new(0.0, 0.0, r, r, 1.0, 1.0);
-        let a0 = 0.1 * law.sintering_radius(&kin0);
-        let u0 = a0 * a0 / law.neck_kappa(&kin0);
-        let temperature = Schedule::temperature(1673.0).expect("valid");
-        let setup = PairSetup {
-            radii: [r, r],
-            density: 5900.0,
-            initial_overlap: u0,
-            temperature: temperature.clone(),
-            external_force: Schedule::new("external_force", 0.0, Sign::NonNegative).expect("valid"),
-        };
-        let exact = ExactNeck::new(&law, &setup.kinematics(u0, 0.0, [1.0, 1.0]), 0.0).expect("valid");
+        let (setup, exact, r) = free_pair(&law);
+        let temperature = setup.temperature.clone();
         let end = exact.time_at_neck(0.3 * r, &temperature);
         let options = QuasiStaticOptions::default();
         let tight = QuasiStaticOptions {
