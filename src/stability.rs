@@ -3,8 +3,11 @@
 //!
 //! Two limits apply to a contact: the particle integrator's on the contact's spring-dashpot
 //! oscillation ([`oscillator_critical_step`]) and the law's own on its state update
-//! ([`ContactModel::state_step_limit`], `2 tau` for a forward-Euler Maxwell branch). A scene's
-//! limit is the minimum over its contacts, times a safety factor.
+//! ([`ContactModel::state_step_limit`], `2 tau` for a forward-Euler Maxwell branch). In a
+//! packing the contacts of a particle act together: [`gershgorin_rates`] bounds the packing's
+//! highest frequency and dashpot rate from above, [`power_rates`] estimates them from below,
+//! and [`linear_system_critical_step`] turns them into the integrator's step. A scene's limit
+//! is the smaller of the packing's and the contacts' own, times a safety factor.
 
 use crate::geometry::Kinematics;
 use crate::integrate::Integrator;
@@ -131,6 +134,304 @@ pub fn contact_critical_step<L: ContactModel>(
     elastic.min(law.state_step_limit(force))
 }
 
+/// Largest stable step in s of `integrator` on a linear system `M x'' = -K x - C x'` whose
+/// mass-normalised stiffness has its eigenvalues at most `kappa` (1/s^2) and whose
+/// mass-normalised dashpot has its eigenvalues at most `gamma` (1/s): the root of
+/// `a kappa dt^2 + b gamma dt = 1`,
+///
+/// | integrator | springs | `a` | `b` |
+/// |---|---|---|---|
+/// | symplectic Euler, velocity Verlet | position or rate-form | 1/4 | 1/2 |
+/// | predicted Verlet | position (`k u`) | 1/4 | 1 |
+/// | predicted Verlet | rate-form (`F += k v_force dt`, a Maxwell branch) | 1/2 | 1 |
+///
+/// Each line is the boundary `l = -1` of the integrator's amplification matrix on one mode
+/// `(omega^2, 2 xi omega) = (kappa, gamma)`: `(omega dt/2 + xi)^2 = 1 + xi^2` for the lagging
+/// dashpot ([`oscillator_critical_step`]), `W^2 + 8 xi W = 4` for predicted Verlet's
+/// extrapolated dashpot, and `W^2 + 4 xi W = 2` (`W = omega dt`) for a rate-form spring with
+/// an elastic-rate dashpot under predicted Verlet, whose amplification matrix on
+/// `(dt v, dt^2 a, dt^2 F_M/m)` has `det(A + 1) = 4 - 2 W^2 - 8 xi W` (its other root is the
+/// neutral `l = 1` of the branch's free force; the tests check the spectral radius). The
+/// left-hand side grows with both rates, so upper bounds on the two give a step that is
+/// stable for every mode when the dashpot is proportional to the stiffness (one damping ratio
+/// and one `m*/k_n` for all contacts); otherwise it is an estimate. With `kappa` the pair's
+/// `k/m*` and `gamma` its `c/m*` it is the two-body limit.
+///
+/// ```
+/// use sinterdem::integrate::Integrator;
+/// use sinterdem::stability::{linear_system_critical_step, oscillator_critical_step};
+/// let (k, c, m) = (4.0, 1.2, 1.0);
+/// for integrator in Integrator::ALL {
+///     let dt = linear_system_critical_step(integrator, false, k / m, c / m);
+///     assert!((dt - oscillator_critical_step(integrator, k, c, m)).abs() < 1e-14);
+/// }
+/// // A Maxwell branch under predicted Verlet, undamped: omega dt = sqrt(2).
+/// let dt = linear_system_critical_step(Integrator::PredictedVerlet, true, 4.0, 0.0);
+/// assert!((dt - 0.5 * 2f64.sqrt()).abs() < 1e-15);
+/// ```
+#[must_use]
+pub fn linear_system_critical_step(integrator: Integrator, rate_spring: bool, kappa: f64, gamma: f64) -> f64 {
+    let kappa = if kappa.is_nan() { 0.0 } else { kappa.max(0.0) };
+    let gamma = if gamma.is_nan() { 0.0 } else { gamma.max(0.0) };
+    let (a, b) = match (integrator, rate_spring) {
+        (Integrator::SymplecticEuler | Integrator::VelocityVerlet, _) => (0.25, 0.5),
+        (Integrator::PredictedVerlet, false) => (0.25, 1.0),
+        (Integrator::PredictedVerlet, true) => (0.5, 1.0),
+    };
+    let (bg, ak) = (b * gamma, a * kappa);
+    // The positive root of a kappa dt^2 + b gamma dt - 1 = 0, in the form without cancellation.
+    let denominator = bg + (bg * bg + 4.0 * ak).sqrt();
+    if denominator > 0.0 {
+        2.0 / denominator
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// One contact of a packing for [`gershgorin_rates`]: the particles it joins, its unit
+/// normal, stiffness and dashpot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackingContact {
+    /// First particle (index into the inverse masses).
+    pub i: u32,
+    /// Second particle, or [`PackingContact::WALL`] for a contact with a wall (of infinite
+    /// mass).
+    pub j: u32,
+    /// Unit normal of the contact (either sign: only `|n_c . n_d|` enters).
+    pub normal: glam::DVec3,
+    /// Tangent stiffness `dF/du` in N/m ([`ContactForce::stiffness`]).
+    pub stiffness: f64,
+    /// Dashpot coefficient in N s/m ([`ContactForce::damping_coefficient`]).
+    pub damping: f64,
+}
+
+impl PackingContact {
+    /// The `j` of a particle-wall contact.
+    pub const WALL: u32 = u32::MAX;
+}
+
+/// Upper bounds on the eigenvalues of a packing's mass-normalised stiffness and dashpot
+/// operators ([`gershgorin_rates`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PackingRates {
+    /// Bound on the largest eigenvalue of `M^-1 K`, 1/s^2: the highest angular frequency of
+    /// the packing is at most its square root.
+    pub stiffness: f64,
+    /// Bound on the largest eigenvalue of `M^-1 C`, 1/s.
+    pub damping: f64,
+    /// The contact (index into the slice given) whose row set `stiffness`; `usize::MAX`
+    /// without contacts.
+    pub stiffest: usize,
+}
+
+/// Gershgorin bounds on the highest frequency of a packing of linear normal springs and
+/// dashpots: the largest eigenvalue of the mass-normalised stiffness `M^-1 K` is at most
+///
+/// ```text
+/// kappa = max_c [ k_c/m*_c + sum_{p = i_c, j_c} (1/m_p) sum_{d at p, d != c} sqrt(k_c k_d) |n_c . n_d| ]
+/// ```
+///
+/// and that of `M^-1 C` likewise with the dashpots `c_c` for `k_c`. `M^-1 K` has the
+/// nonzero eigenvalues of the contact-space matrix `G = k^(1/2) B M^-1 B^T k^(1/2)` (`B` the
+/// contact-to-particle incidence with the normals): `G_cc = k_c/m*_c`, and two contacts
+/// sharing particle `p` couple by `sqrt(k_c k_d) (n_c . n_d)/m_p`. The bound is its largest
+/// absolute row sum. It is exact for a pair (`k/m*`), a wall contact (`k/m`) and a periodic
+/// chain (`4 k/m`), and 1.5 times the exact `8 k/m` of a face-centred cubic lattice. A wall
+/// and a particle with inverse mass 0 add nothing. `inv_mass[p]` is `1/m_p` in 1/kg.
+/// Contacts naming a particle beyond `inv_mass` are ignored. Cost: one pass over the contacts
+/// and one over the pairs of contacts at each particle (`Z^2/2` dot products per particle).
+///
+/// ```
+/// use glam::DVec3;
+/// use sinterdem::stability::{PackingContact, gershgorin_rates};
+/// // Two spheres of 1 kg on one spring of 100 N/m: k/m* = 200 1/s^2.
+/// let c = PackingContact { i: 0, j: 1, normal: DVec3::X, stiffness: 100.0, damping: 2.0 };
+/// let r = gershgorin_rates(&[c], &[1.0, 1.0]);
+/// assert_eq!((r.stiffness, r.damping), (200.0, 4.0));
+/// ```
+#[must_use]
+pub fn gershgorin_rates(contacts: &[PackingContact], inv_mass: &[f64]) -> PackingRates {
+    let mut scratch = GershgorinScratch::default();
+    scratch.rates(contacts, inv_mass)
+}
+
+/// Estimates of the largest eigenvalues of a packing's mass-normalised stiffness `M^-1 K`
+/// (1/s^2) and dashpot `M^-1 C` (1/s), by `iterations` power iterations each on
+/// `M^-1/2 K M^-1/2` and `M^-1/2 C M^-1/2`, from the start vector `start` (one vector per
+/// particle; any nonzero vector, the same for the same result): the Rayleigh quotients of the
+/// last iterates.
+///
+/// A Rayleigh quotient of a symmetric positive semi-definite matrix never exceeds its largest
+/// eigenvalue, so these are estimates from below, converging to the top of the spectrum as
+/// the iterations grow (measured on packings in `docs/accuracy.md`: within a few per cent in
+/// 24 iterations); [`gershgorin_rates`] bounds the same eigenvalues from above. Each iteration
+/// is one pass over the contacts. Contacts naming a particle beyond `inv_mass` are ignored.
+///
+/// ```
+/// use glam::DVec3;
+/// use sinterdem::stability::{PackingContact, power_rates};
+/// // A pair: one mode, found at once.
+/// let c = PackingContact { i: 0, j: 1, normal: DVec3::X, stiffness: 100.0, damping: 2.0 };
+/// let (k, g) = power_rates(&[c], &[1.0, 1.0], &[DVec3::X, DVec3::Y], 3);
+/// assert!((k - 200.0).abs() < 1e-9 && (g - 4.0).abs() < 1e-12);
+/// ```
+#[must_use]
+pub fn power_rates(
+    contacts: &[PackingContact],
+    inv_mass: &[f64],
+    start: &[glam::DVec3],
+    iterations: usize,
+) -> (f64, f64) {
+    let mut scratch = GershgorinScratch::default();
+    scratch.power(contacts, inv_mass, start, iterations)
+}
+
+/// Reusable buffers of [`gershgorin_rates`] and [`power_rates`], for a caller that bounds a
+/// packing often.
+#[derive(Debug, Clone, Default)]
+pub struct GershgorinScratch {
+    offsets: Vec<u32>,
+    members: Vec<u32>,
+    fill: Vec<u32>,
+    rows: Vec<(f64, f64)>,
+    x: Vec<glam::DVec3>,
+    y: Vec<glam::DVec3>,
+}
+
+impl GershgorinScratch {
+    /// [`gershgorin_rates`] with these buffers.
+    #[must_use]
+    pub fn rates(&mut self, contacts: &[PackingContact], inv_mass: &[f64]) -> PackingRates {
+        let n = inv_mass.len();
+        let mass_of = |p: u32| inv_mass.get(p as usize).copied();
+        // Contacts at each particle (compressed rows).
+        self.offsets.clear();
+        self.offsets.resize(n + 1, 0);
+        for c in contacts {
+            for p in [c.i, c.j] {
+                if (p as usize) < n {
+                    self.offsets[p as usize + 1] += 1;
+                }
+            }
+        }
+        for p in 0..n {
+            self.offsets[p + 1] += self.offsets[p];
+        }
+        self.members.clear();
+        self.members.resize(self.offsets[n] as usize, 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.offsets[..n]);
+        for (k, c) in contacts.iter().enumerate() {
+            for p in [c.i, c.j] {
+                if (p as usize) < n {
+                    let slot = &mut self.fill[p as usize];
+                    self.members[*slot as usize] = k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        // Diagonals.
+        self.rows.clear();
+        self.rows.extend(contacts.iter().map(|c| {
+            let w = mass_of(c.i).unwrap_or(0.0) + mass_of(c.j).unwrap_or(0.0);
+            (c.stiffness * w, c.damping * w)
+        }));
+        // Couplings through each shared particle.
+        for p in 0..n {
+            let w = inv_mass[p];
+            if w == 0.0 {
+                continue;
+            }
+            let at = &self.members[self.offsets[p] as usize..self.offsets[p + 1] as usize];
+            for (a, &c) in at.iter().enumerate() {
+                let cc = &contacts[c as usize];
+                for &d in &at[a + 1..] {
+                    let cd = &contacts[d as usize];
+                    let cos = cc.normal.dot(cd.normal).abs();
+                    let k = w * cos * (cc.stiffness * cd.stiffness).sqrt();
+                    let g = w * cos * (cc.damping * cd.damping).sqrt();
+                    let (rc, rd) = (self.rows[c as usize], self.rows[d as usize]);
+                    self.rows[c as usize] = (rc.0 + k, rc.1 + g);
+                    self.rows[d as usize] = (rd.0 + k, rd.1 + g);
+                }
+            }
+        }
+        let mut out = PackingRates {
+            stiffness: 0.0,
+            damping: 0.0,
+            stiffest: usize::MAX,
+        };
+        for (k, &(s, d)) in self.rows.iter().enumerate() {
+            if s > out.stiffness {
+                out.stiffness = s;
+                out.stiffest = k;
+            }
+            out.damping = out.damping.max(d);
+        }
+        out
+    }
+
+    /// [`power_rates`] with these buffers.
+    #[must_use]
+    pub fn power(
+        &mut self,
+        contacts: &[PackingContact],
+        inv_mass: &[f64],
+        start: &[glam::DVec3],
+        iterations: usize,
+    ) -> (f64, f64) {
+        let n = inv_mass.len().min(start.len());
+        let root: Vec<f64> = inv_mass[..n].iter().map(|w| w.max(0.0).sqrt()).collect();
+        let top =
+            |coef: &dyn Fn(&PackingContact) -> f64, x: &mut Vec<glam::DVec3>, y: &mut Vec<glam::DVec3>| {
+                x.clear();
+                x.extend_from_slice(&start[..n]);
+                let mut quotient = 0.0;
+                for _ in 0..iterations.max(1) {
+                    let norm: f64 = x.iter().map(|v| v.length_squared()).sum::<f64>().sqrt();
+                    if !(norm > 0.0 && norm.is_finite()) {
+                        return 0.0;
+                    }
+                    for v in x.iter_mut() {
+                        *v /= norm;
+                    }
+                    // y = M^-1/2 A M^-1/2 x, A the contacts' sum of coef n n^T on (x_i - x_j).
+                    y.clear();
+                    y.resize(n, glam::DVec3::ZERO);
+                    for c in contacts {
+                        let (i, j) = (c.i as usize, c.j as usize);
+                        if i >= n || (c.j != PackingContact::WALL && j >= n) {
+                            continue;
+                        }
+                        let uj = if c.j == PackingContact::WALL {
+                            0.0
+                        } else {
+                            root[j] * c.normal.dot(x[j])
+                        };
+                        let s = coef(c) * (root[i] * c.normal.dot(x[i]) - uj);
+                        y[i] += (s * root[i]) * c.normal;
+                        if c.j != PackingContact::WALL {
+                            y[j] -= (s * root[j]) * c.normal;
+                        }
+                    }
+                    quotient = x.iter().zip(y.iter()).map(|(a, b)| a.dot(*b)).sum::<f64>();
+                    core::mem::swap(x, y);
+                }
+                quotient.max(0.0)
+            };
+        let (mut x, mut y) = (core::mem::take(&mut self.x), core::mem::take(&mut self.y));
+        let kappa = top(&|c| c.stiffness, &mut x, &mut y);
+        let gamma = if contacts.iter().any(|c| c.damping != 0.0) {
+            top(&|c| c.damping, &mut x, &mut y)
+        } else {
+            0.0
+        };
+        (self.x, self.y) = (x, y);
+        (kappa, gamma)
+    }
+}
+
 /// What made a run count as unstable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Symptom {
@@ -177,7 +478,8 @@ pub struct Instability {
     /// The time step in s that was used.
     pub dt: f64,
     /// The critical step in s of the contact at its last sound state (the smaller of the
-    /// integrator's and the law's limits), without a safety factor.
+    /// integrator's and the law's limits) or, where smaller, the packing's
+    /// ([`PackingBound`](crate::solver::PackingBound)), without a safety factor.
     pub stable_dt: f64,
     /// What was seen.
     pub symptom: Symptom,

@@ -1,8 +1,8 @@
 //! The solver's whole state as plain serde data: save it, restore it, continue bit for bit.
 
 use super::{
-    ContactStats, Energy, Particles, Solver, SolverError, SolverParams, Wall, free_flight_distance,
-    index_by_id, parallel,
+    ContactStats, Energy, PackingBound, Particles, Solver, SolverError, SolverParams, Wall,
+    free_flight_distance, index_by_id, parallel, step_bound,
 };
 use crate::law::ContactModel;
 use crate::neighbour::{Domain, Pair, PairList, VerletList};
@@ -11,7 +11,7 @@ use glam::DVec3;
 
 /// Layout version of [`SolverCheckpoint`]: raised whenever a field is added, removed or
 /// changes meaning, so that a file format built on it can refuse an old checkpoint.
-pub const CHECKPOINT_LAYOUT: u32 = 3;
+pub const CHECKPOINT_LAYOUT: u32 = 4;
 
 /// Everything a [`Solver`] needs to go on as if it had not stopped, except the law
 /// ([`Solver::checkpoint`], [`Solver::restore`]).
@@ -21,7 +21,8 @@ pub const CHECKPOINT_LAYOUT: u32 = 3;
 /// skin, gravity, the temperature schedule, the box servo), the Verlet list (pairs, the
 /// reference positions and domain of its last build), every contact state, the time, the next
 /// step, the step count, the last contact statistics (which the next step's trapezoidal
-/// books, servo and step control read) and the energy ledger. Schedules are pure functions of
+/// books, servo and step control read), the packing bound of the automatic step and the
+/// energy ledger. Schedules are pure functions of
 /// time, with no position to save. What the solver derives from these (the transposed pair
 /// list, the id index, work buffers) is rebuilt on [`Solver::restore`] by the same code.
 ///
@@ -102,6 +103,8 @@ pub struct SolverCheckpoint<S> {
     wall_damping: Vec<DVec3>,
     /// The drift monitor: its start, scale and count (layout 3).
     drift: Option<DriftMonitor>,
+    /// The automatic step's packing bound of its last refresh (layout 4).
+    bound: PackingBound,
 }
 
 impl<S> SolverCheckpoint<S> {
@@ -157,6 +160,7 @@ impl<L: ContactModel> Solver<L> {
             wall_driving: self.wall_driving.clone(),
             wall_damping: self.wall_damping.clone(),
             drift: self.drift,
+            bound: self.bound,
         }
     }
 
@@ -269,6 +273,8 @@ impl<L: ContactModel> Solver<L> {
             in_offsets: Vec::new(),
             incoming: Vec::new(),
             index_by_id,
+            bound: c.bound,
+            bound_scratch: step_bound::BoundScratch::default(),
         };
         parallel::transpose(
             n,

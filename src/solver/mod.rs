@@ -33,12 +33,14 @@ pub mod output;
 pub mod packing;
 mod parallel;
 mod particles;
+mod step_bound;
 mod walls;
 
 #[cfg(feature = "serde")]
 pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
+pub use step_bound::{PackingBound, STEP_BOUND_INTERVAL};
 pub use walls::{Wall, WallMotion};
 
 use crate::error::{ParameterError, positive};
@@ -72,15 +74,21 @@ pub const CHUNK: usize = 4096;
 pub enum TimeStep {
     /// A fixed step in s.
     Fixed(f64),
-    /// `safety` (in `(0, 1]`) times the smallest critical step of the contacts evaluated in the
-    /// previous step (the integrator's limit on each contact's stiffness, dashpot and `m*`,
-    /// and the law's own state-update limit), at most `max` s.
+    /// `safety` (in `(0, 1]`) times the packing's critical step, at most `max` s: the smaller
+    /// of the packing bound ([`PackingBound`], [`Solver::packing_bound`]) and the smallest
+    /// critical step of the contacts evaluated in the previous step (the integrator's limit
+    /// on each contact's stiffness, dashpot and `m*`, and the law's own state-update limit).
     ///
-    /// The estimate is that of an isolated two-body contact. In a packing a particle carries
-    /// `Z` contacts at once, which raises the highest frequency by about `sqrt(Z/2)`, and
-    /// Maxwell branches with an elastic-rate dashpot under predicted Verlet lower the limit
-    /// further: the shipped sintering scenes need `safety = 0.25` (at 0.5 the hot-pressing
-    /// scene blows up 6 ms after the switch to sintering), compaction scenes run at 0.5.
+    /// The packing bound takes the contacts together: power-iteration estimates of the
+    /// largest eigenvalues of the mass-normalised contact stiffness and dashpot operators
+    /// under the integrator's stability condition ([`linear_system_critical_step`], with the
+    /// rate-form spring's condition where a Maxwell branch is active), refreshed every
+    /// [`STEP_BOUND_INTERVAL`] steps. A particle with
+    /// `Z` contacts raises the highest frequency by up to about `sqrt(Z/2)` over a pair's,
+    /// which the two-body estimate alone missed (scenes needed `safety = 0.25` on it); on the
+    /// packing bound a safety of 0.8 holds (`docs/accuracy.md`, *Packing stability map*).
+    ///
+    /// [`linear_system_critical_step`]: crate::stability::linear_system_critical_step
     Auto {
         /// Safety factor in `(0, 1]`.
         safety: f64,
@@ -381,8 +389,9 @@ pub struct Solver<L: ContactModel> {
     wall_states: Vec<Vec<L::State>>,
     time: f64,
     dt: f64,
-    /// The automatic step from the contacts alone (`safety` times their critical step, at
-    /// most `max`); `dt` is it or the free-flight bound, whichever is smaller.
+    /// The automatic step from the contacts alone (`safety` times the smaller of their
+    /// critical step and the packing bound, at most `max`); `dt` is it or the free-flight
+    /// bound, whichever is smaller.
     contact_dt: f64,
     /// Largest distance a particle may travel in one automatic step, m
     /// ([`FREE_FLIGHT_FRACTION`] of the skin or of the smallest radius).
@@ -398,6 +407,10 @@ pub struct Solver<L: ContactModel> {
     incoming: Vec<u32>,
     /// `index_by_id[id]`: where the particle the caller passed as number `id` is now.
     index_by_id: Vec<u32>,
+    /// The packing's critical step of the last refresh and its pass's buffers
+    /// (`step_bound.rs`).
+    bound: PackingBound,
+    bound_scratch: step_bound::BoundScratch,
 }
 
 /// What one chunk of the pair loop needs to read.
@@ -612,6 +625,8 @@ impl<L: ContactModel> Solver<L> {
             in_offsets: Vec::new(),
             incoming: Vec::new(),
             index_by_id: Vec::new(),
+            bound: PackingBound::NONE,
+            bound_scratch: step_bound::BoundScratch::default(),
         };
         solver.rebuild()?;
         // Sort the particles by cell once, so neighbours sit close in memory; `Particles::id`
@@ -626,6 +641,8 @@ impl<L: ContactModel> Solver<L> {
         solver.evaluate_forces(dt)?;
         // The books' starting balance.
         solver.check_drift(dt)?;
+        // A fixed step keeps the bound of the start, for the step an instability suggests.
+        solver.refresh_packing_bound(dt, true);
         solver.update_time_step();
         Ok(solver)
     }
@@ -1000,7 +1017,8 @@ impl<L: ContactModel> Solver<L> {
                         law: self.law.name(),
                         time: self.time,
                         dt,
-                        stable_dt: probe_step(&self.law, self.params.integrator, &kin, &step),
+                        stable_dt: probe_step(&self.law, self.params.integrator, &kin, &step)
+                            .min(self.bound.dt),
                         symptom,
                     }
                     .into());
@@ -1040,7 +1058,7 @@ impl<L: ContactModel> Solver<L> {
             law: self.law.name(),
             time: self.time,
             dt: step.dt(),
-            stable_dt: probe_step(&self.law, self.params.integrator, kin, step),
+            stable_dt: probe_step(&self.law, self.params.integrator, kin, step).min(self.bound.dt),
             symptom,
         }
     }
@@ -1083,7 +1101,8 @@ impl<L: ContactModel> Solver<L> {
 
     fn update_time_step(&mut self) {
         if let TimeStep::Auto { safety, max } = self.params.time_step {
-            let c = self.stats.critical_step;
+            self.refresh_packing_bound(self.dt, false);
+            let c = self.stats.critical_step.min(self.bound.dt);
             if c.is_finite() {
                 self.contact_dt = (safety * c).min(max);
             }
