@@ -441,22 +441,25 @@ fn solver_bound_is_the_fcc_gershgorin_bound() {
     );
 }
 
-/// Steps `n` times; the kinetic energy at the end over the largest of the first 100 steps.
-fn run(s: &mut Solver<KelvinVoigt>, n: usize) -> Result<f64, SolverError> {
-    let mut early: f64 = 0.0;
-    for i in 0..n {
+/// Steps `n` times; the largest kinetic energy seen over that after the first step. A
+/// stable run stays of order 1 (the perturbation's energy, exchanged with the springs); an
+/// unstable mode grows by orders of magnitude until the contacts it shakes open (which
+/// bounds it without an error: the packing is then rattling, not compressed).
+fn growth(s: &mut Solver<KelvinVoigt>, n: usize) -> Result<f64, SolverError> {
+    s.step()?;
+    let first = s.energy().kinetic;
+    let mut peak: f64 = 0.0;
+    for _ in 1..n {
         s.step()?;
-        if i < 100 {
-            early = early.max(s.energy().kinetic);
-        }
+        peak = peak.max(s.energy().kinetic);
     }
-    Ok(s.energy().kinetic / early)
+    Ok(peak / first)
 }
 
 #[test]
-fn fcc_packing_is_stable_at_0_8_of_the_bound_and_blows_up_well_above() {
+fn fcc_packing_is_stable_at_0_8_of_the_bound_and_not_at_1_1() {
     for integrator in Integrator::ALL {
-        for xi in [0.0, 0.5] {
+        for xi in [0.0, 0.2, 0.5] {
             let mut s = fcc_solver(
                 integrator,
                 xi,
@@ -466,44 +469,68 @@ fn fcc_packing_is_stable_at_0_8_of_the_bound_and_blows_up_well_above() {
                 },
             )
             .expect("solver");
-            let growth = run(&mut s, 3000).expect("stable at 0.8 of the bound");
+            let g = growth(&mut s, 3000).expect("stable at 0.8 of the bound");
             assert!(
-                growth < 1.5,
-                "{integrator:?} xi {xi}: kinetic energy grew {growth}x"
+                g < 10.0,
+                "{integrator:?} xi {xi}: kinetic energy grew {g}x at 0.8"
             );
+            // The estimate is within a few per cent below the exact top of the spectrum
+            // (8 k/m): at 1.1 of its step the top mode grows (by some 1e8 here, until the
+            // contacts it shakes open).
             let bound = s.packing_bound().dt;
-            // Undamped, the estimate is within 5 % below the exact top of the spectrum (8 k/m)
-            // and the packing blows up at 1.1 of its step (measured); damped, the condition on
-            // the two largest rates is conservative (measured: stable to 1.3-1.6 of it at
-            // xi = 0.2 and 0.5, unstable from 1.6-2): at 3 of it the packing must blow up.
-            let factor = if xi == 0.0 { 1.1 } else { 3.0 };
-            let mut s = fcc_solver(integrator, xi, TimeStep::Fixed(factor * bound)).expect("solver");
+            let mut s = fcc_solver(integrator, xi, TimeStep::Fixed(1.1 * bound)).expect("solver");
+            match growth(&mut s, 3000) {
+                Ok(g) => assert!(g > 1e3, "{integrator:?} xi {xi}: only {g}x at 1.1"),
+                Err(SolverError::Unstable(_)) => {}
+                Err(e) => panic!("{integrator:?} xi {xi}: {e}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn blow_up_names_contact_law_and_the_packing_step() {
+    for integrator in Integrator::ALL {
+        for xi in [0.0, 0.5] {
+            let s = fcc_solver(
+                integrator,
+                xi,
+                TimeStep::Auto {
+                    safety: 0.8,
+                    max: 1.0,
+                },
+            )
+            .expect("solver");
+            let auto = s.packing_bound().dt;
+            let mut s = fcc_solver(integrator, xi, TimeStep::Fixed(3.0 * auto)).expect("solver");
             // A fixed step keeps the bound of the start.
             let bound = s.packing_bound().dt;
-            let err = match run(&mut s, 3000) {
-                Ok(g) => panic!(
-                    "{integrator:?} xi {xi}: stable at {factor} of the bound {bound:e} ({g}), {:?}",
-                    s.packing_bound()
-                ),
+            assert!((bound / auto - 1.0).abs() < 1e-12);
+            let err = match growth(&mut s, 3000) {
+                Ok(g) => panic!("{integrator:?} xi {xi}: no error at 3 times the bound ({g}x)"),
                 Err(e) => e,
             };
             let SolverError::Unstable(i) = &err else {
                 panic!("{integrator:?} xi {xi}: {err}");
             };
             assert_eq!(i.law, "kelvin-voigt");
+            assert_eq!(i.wall, None);
             assert_eq!(i.suggested_step(), Some(i.stable_dt));
-            // The stable step it names is the packing's bound (the two-body limit is larger).
+            // The stable step it names is the packing's (the two-body limit is larger).
             assert!(
-                (i.stable_dt / bound - 1.0).abs() < 1e-9,
+                (i.stable_dt / bound - 1.0).abs() < 1e-12,
                 "{integrator:?} xi {xi}: {} vs {bound}",
                 i.stable_dt
             );
             let text = err.to_string();
             assert!(
-                text.contains("kelvin-voigt") && text.contains("contact"),
+                text.contains(&format!("contact {} (kelvin-voigt)", i.contact)),
                 "{text}"
             );
-            assert!(text.contains(&format!("{bound:.6e}")), "{text}");
+            assert!(
+                text.contains(&format!("a stable time step for it is {bound:.6e} s")),
+                "{text}"
+            );
         }
     }
 }
