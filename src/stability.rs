@@ -338,8 +338,7 @@ impl GershgorinScratch {
             (c.stiffness * w, c.damping * w)
         }));
         // Couplings through each shared particle.
-        for p in 0..n {
-            let w = inv_mass[p];
+        for (p, &w) in inv_mass.iter().enumerate() {
             if w == 0.0 {
                 continue;
             }

@@ -174,7 +174,7 @@ fn out_of_range_values_name_file_key_value_and_range() {
             "> 0 s",
         ),
         (
-            base.replace("safety_factor = 0.5", "safety_factor = 2.0"),
+            base.replace("safety_factor = 0.8", "safety_factor = 2.0"),
             "[numerics] safety_factor = 2",
             "(0, 1]",
         ),

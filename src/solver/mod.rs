@@ -40,7 +40,7 @@ mod walls;
 pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
-pub use step_bound::{PackingBound, STEP_BOUND_INTERVAL};
+pub use step_bound::{POWER_ITERATIONS, PackingBound, STEP_BOUND_INTERVAL};
 pub use walls::{Wall, WallMotion};
 
 use crate::error::{ParameterError, positive};

@@ -139,7 +139,8 @@ impl<L: ContactModel> Solver<L> {
             let d = xb - p.position[a];
             let (ra, rb) = (p.radius[a], p.radius[b]);
             let dist = d.length();
-            if !(dist < ra + rb) {
+            // Not touching (a NaN distance neither).
+            if dist.is_nan() || dist >= ra + rb {
                 continue;
             }
             let n = if dist > 0.0 { d / dist } else { glam::DVec3::X };
