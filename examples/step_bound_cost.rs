@@ -3,7 +3,7 @@
 //! when the packing allows it), side by side, three times each, medians printed.
 //!
 //! ```text
-//! xz -dc ../shared/peers/data/packing_10k.data.xz > /tmp/packing_10k.data
+//! # /tmp/packing_10k.data: the 10k packing of the `sinterdem packing` benchmark (LAMMPS data)
 //! RAYON_NUM_THREADS=1 cargo run --release --example step_bound_cost -- /tmp/packing_10k.data 1000
 //! ```
 
