@@ -966,3 +966,30 @@ fn a_contact_state_survives_a_rebuild_unchanged() {
     assert_eq!(b.neighbour_list().builds(), 1);
     assert_eq!(a.stats().contacts, 1, "particle 0 must not touch");
 }
+
+/// A dashpot so strong that its critical step underflows: the automatic step would stand still
+/// at `dt = 0`, so the solver stops with an error naming the step and the time instead.
+#[test]
+fn an_automatic_step_lost_in_round_off_is_an_error() {
+    let r = 10e-6;
+    let x = vec![DVec3::ZERO, DVec3::new(2.0 * r - 1e-8, 0.0, 0.0)];
+    let mut p = params(Integrator::default(), 1.0, 2e-6);
+    p.time_step = TimeStep::Auto {
+        safety: 0.8,
+        max: 1.0,
+    };
+    let law = kv(1e5, Damping::Ratio(1e300));
+    let result = Solver::new(
+        law,
+        at_rest(x, r, 5900.0, 1.0),
+        Domain::unbounded(),
+        Vec::new(),
+        p,
+    );
+    let err = result.expect_err("a step of zero must not start a run");
+    assert!(
+        matches!(err, sinterdem::solver::SolverError::StepUnderflow { dt, .. } if dt == 0.0),
+        "{err}"
+    );
+    assert!(err.to_string().contains("round-off"), "{err}");
+}

@@ -258,6 +258,22 @@ pub enum SolverError {
     /// The energy ledger drifted beyond [`SolverParams::energy_drift_limit`]: a slow blow-up.
     #[error(transparent)]
     Drift(#[from] EnergyDrift),
+    /// The time step fell to zero or below the round-off of the time: with the automatic step,
+    /// a contact's critical step (a dashpot or a spring far too strong for the masses) is that
+    /// small.
+    #[error(
+        "the time step dt = {dt:.6e} s is lost in the round-off of the time t = {time:.6e} s \
+         (the contacts' critical step is {critical_step:.6e} s): check the stiffness, damping \
+         and mass scaling"
+    )]
+    StepUnderflow {
+        /// The step in s.
+        dt: f64,
+        /// The time in s.
+        time: f64,
+        /// The smallest critical step of the contacts and the packing in s.
+        critical_step: f64,
+    },
 }
 
 /// The energy ledger of a run, in J.
@@ -643,7 +659,7 @@ impl<L: ContactModel> Solver<L> {
         solver.check_drift(dt)?;
         // A fixed step keeps the bound of the start, for the step an instability suggests.
         solver.refresh_packing_bound(dt, true);
-        solver.update_time_step();
+        solver.update_time_step()?;
         Ok(solver)
     }
 
@@ -1099,7 +1115,7 @@ impl<L: ContactModel> Solver<L> {
         checked.map_err(|drift| monitor.error(drift, self.time, dt))
     }
 
-    fn update_time_step(&mut self) {
+    fn update_time_step(&mut self) -> Result<(), SolverError> {
         if let TimeStep::Auto { safety, max } = self.params.time_step {
             self.refresh_packing_bound(self.dt, false);
             let c = self.stats.critical_step.min(self.bound.dt);
@@ -1108,6 +1124,16 @@ impl<L: ContactModel> Solver<L> {
             }
             self.dt = self.contact_dt.min(self.free_flight_step());
         }
+        // A step lost in the round-off of the time (a dashpot so strong that its critical step
+        // underflows) would leave the run standing still: stop instead.
+        if !(self.dt > 0.0 && self.time + self.dt > self.time) {
+            return Err(SolverError::StepUnderflow {
+                dt: self.dt,
+                time: self.time,
+                critical_step: self.stats.critical_step.min(self.bound.dt),
+            });
+        }
+        Ok(())
     }
 
     /// The longest step in which no particle (and no wall) travels more than `free_flight`
@@ -1261,8 +1287,7 @@ impl<L: ContactModel> Solver<L> {
             + self.stats.dissipated_work;
         self.steps += 1;
         self.check_drift(dt)?;
-        self.update_time_step();
-        Ok(())
+        self.update_time_step()
     }
 }
 

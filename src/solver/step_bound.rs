@@ -195,8 +195,15 @@ impl<L: ContactModel> Solver<L> {
         let estimate = scratch
             .gershgorin
             .power(&contacts, &p.inv_mass, &scratch.start, POWER_ITERATIONS);
+        // A rate that overflows (a dashpot of 1e300) leaves the power iteration nothing finite
+        // to estimate: the bound's own infinite rate then sets the step, which is zero.
+        let finite = |e: f64, b: f64| if b.is_finite() { e } else { b };
+        let (kappa, gamma) = (
+            finite(estimate.0, rates.stiffness),
+            finite(estimate.1, rates.damping),
+        );
         let bound = PackingBound {
-            dt: linear_system_critical_step(self.params.integrator, rate_spring, estimate.0, estimate.1),
+            dt: linear_system_critical_step(self.params.integrator, rate_spring, kappa, gamma),
             rates,
             estimate,
             rate_spring,
