@@ -35,7 +35,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 /// 4913 spheres on a jittered simple-cubic lattice 0.5 % closer than touching in a periodic
-/// box (more than three pair chunks of `CHUNK`), random velocities of up to 0.5 m/s so that
+/// box (more than three blocks of `CHUNK` particles), random velocities of up to 0.5 m/s so that
 /// the neighbour list is rebuilt; the Kelvin-Voigt-to-sintering blend (per-contact states
 /// switching law mid-run) with the automatic time step (a minimum reduced across chunks).
 /// Returns the fingerprint line.
@@ -84,9 +84,13 @@ fn run() -> String {
         s.step().unwrap();
     }
     let pairs = s.neighbour_list().pairs().len();
+    let p_count = s.particles().len();
     let builds = s.neighbour_list().builds();
     let active = s.states().iter().filter(|st| st.active).count();
-    assert!(pairs > 3 * CHUNK, "{pairs} pairs: want more than three chunks");
+    assert!(
+        p_count > 3 * CHUNK,
+        "{p_count} particles ({pairs} pairs): want more than three blocks"
+    );
     assert!(builds >= 2, "the run must rebuild the list ({builds} builds)");
     assert!(
         active > CHUNK,

@@ -444,7 +444,8 @@ fn fingerprint<L: ContactModel>(s: &Solver<L>) -> Fingerprint {
 }
 
 /// 4913 spheres on a jittered simple-cubic lattice 0.5 % closer than touching in a periodic
-/// box (14739 listed pairs, four chunks of `CHUNK` = 4096), random velocities of up to
+/// box (14739 listed pairs; five blocks of `CHUNK` = 1024 particles, so that many pairs cross
+/// from one block to the next), random velocities of up to
 /// 0.5 m/s so that the list is rebuilt during the run. Run 60 steps on rayon pools of 1, 2 and
 /// 3 threads: with clipped Kelvin-Voigt and the automatic time step (the minimum over the
 /// contacts, reduced across chunks), and with the Kelvin-Voigt-to-sintering blend (per-contact
@@ -517,13 +518,17 @@ fn results_do_not_depend_on_the_thread_count() {
     };
 
     let (one, pairs) = compaction(1);
-    assert!(pairs > 3 * CHUNK, "{pairs} pairs: want more than three chunks");
+    assert!(
+        x.len() > 3 * CHUNK,
+        "{} particles: want more than three blocks",
+        x.len()
+    );
     assert!(
         one.builds >= 2,
         "the run must rebuild the list ({} builds)",
         one.builds
     );
-    assert!(one.contacts > 3 * CHUNK / 2, "{} contacts", one.contacts);
+    assert!(one.contacts > 3 * CHUNK, "{} contacts", one.contacts);
     for threads in [2, 3] {
         assert!(
             one == compaction(threads).0,
@@ -557,11 +562,11 @@ fn results_do_not_depend_on_the_thread_count() {
         );
     }
     println!(
-        "thread count: {} particles, {} pairs ({} chunks of {CHUNK}), 1/2/3 threads \
+        "thread count: {} particles ({} blocks of {CHUNK}), {} pairs, 1/2/3 threads \
          bit-identical",
         x.len(),
-        pairs,
-        pairs.div_ceil(CHUNK)
+        x.len().div_ceil(CHUNK),
+        pairs
     );
 }
 

@@ -237,15 +237,13 @@ impl<L: ContactModel> Solver<L> {
             c.builds,
         )?;
         let free_flight = free_flight_distance(c.params.skin, &c.particles.radius);
-        // The per-pair outputs are written by every evaluation, but sized only at rebuilds.
-        let n_pairs = c.states.len();
+        // The blocks of the force pass are derived from the list, at rebuilds and here.
         let mut solver = Self {
             law,
             particles: c.particles,
             domain: c.domain,
             walls: c.walls,
             params: c.params,
-            pair_force: vec![DVec3::ZERO; n_pairs],
             list,
             states: c.states,
             spare_states: Vec::new(),
@@ -258,24 +256,16 @@ impl<L: ContactModel> Solver<L> {
             strain_rate: c.strain_rate,
             stats: c.stats,
             energy: c.energy,
-            pair_damping: vec![DVec3::ZERO; n_pairs],
             damping_force: c.damping_force,
-            pair_driving: vec![DVec3::ZERO; n_pairs],
             driving_force: c.driving_force,
             wall_driving: c.wall_driving,
             wall_damping: c.wall_damping,
             drift: c.drift,
-            chunk_results: Vec::new(),
-            in_offsets: Vec::new(),
-            incoming: Vec::new(),
+            blocks: parallel::Blocks::default(),
+            block_results: Vec::new(),
             index_by_id,
         };
-        parallel::transpose(
-            n,
-            solver.list.pairs().j(),
-            &mut solver.in_offsets,
-            &mut solver.incoming,
-        );
+        solver.blocks.index(n, solver.list.pairs());
         Ok(solver)
     }
 }

@@ -20,11 +20,12 @@
 //!
 //! ## Determinism
 //!
-//! With the `parallel` feature the pair loop runs on rayon, in chunks of a fixed number of
-//! pairs ([`CHUNK`]). Each pair's force is computed by one thread from the same inputs whatever
-//! the thread count; the per-chunk sums are reduced in chunk order, and the pair forces are
-//! added to the particles in a serial pass in list order. The result is therefore identical,
-//! bit for bit, on any number of threads (tested).
+//! With the `parallel` feature the pair loop runs on rayon, in blocks of a fixed number of
+//! particles ([`CHUNK`]). Each pair's force is computed by one thread from the same inputs
+//! whatever the thread count, and each particle's force is summed in one fixed order (the
+//! pairs ending on it, then its own, each in list order: the order of a serial scatter over
+//! the sorted list); the per-block statistics are reduced in block order. The result is
+//! therefore identical, bit for bit, on any number of threads (tested).
 
 #[cfg(feature = "serde")]
 mod checkpoint;
@@ -63,8 +64,11 @@ pub const BYTES_PER_PARTICLE: usize = 1024;
 /// left to fail in an allocation.
 pub const MAX_PARTICLES: usize = 20_000_000;
 
-/// Pairs per work unit of the force loop; fixed, so sums do not depend on the thread count.
-pub const CHUNK: usize = 4096;
+/// Particles per work unit (block) of the force loop; fixed, so sums do not depend on the
+/// thread count. A pair whose second particle lies in a later block is evaluated in a first
+/// pass and its force kept until the second; the others are added to both particles as they
+/// are evaluated.
+pub const CHUNK: usize = 1024;
 
 /// How the solver picks its time step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -364,16 +368,13 @@ pub struct Solver<L: ContactModel> {
     list: VerletList,
     states: Vec<L::State>,
     spare_states: Vec<L::State>,
-    pair_force: Vec<DVec3>,
-    /// The dashpot part ([`ContactForce::damping`](crate::law::ContactForce::damping)) of
-    /// each pair's force on `j`, for the books.
-    pair_damping: Vec<DVec3>,
+    /// The pair list in blocks for the force pass ([`parallel::force_pass`]).
+    blocks: parallel::Blocks,
     /// The dashpot forces on each particle from the last evaluation, for the books
     /// ([`crate::ledger`]).
     damping_force: Vec<DVec3>,
-    /// The driving part ([`ContactForce::driving`](crate::law::ContactForce::driving)) of each
-    /// pair's force on `j`, per particle, and per wall on its spheres, for the books.
-    pair_driving: Vec<DVec3>,
+    /// The driving forces ([`ContactForce::driving`](crate::law::ContactForce::driving)) of
+    /// the contacts per particle, and per wall on its spheres, for the books.
     driving_force: Vec<DVec3>,
     wall_driving: Vec<DVec3>,
     /// The dashpot forces of each wall on its spheres, for the books.
@@ -393,9 +394,7 @@ pub struct Solver<L: ContactModel> {
     stats: ContactStats,
     energy: Energy,
     drift: Option<DriftMonitor>,
-    chunk_results: Vec<ChunkResult>,
-    in_offsets: Vec<u32>,
-    incoming: Vec<u32>,
+    block_results: Vec<parallel::BlockResult>,
     /// `index_by_id[id]`: where the particle the caller passed as number `id` is now.
     index_by_id: Vec<u32>,
 }
@@ -415,97 +414,103 @@ struct PairInputs<'a, L> {
     strain_rate: f64,
 }
 
-impl<L: ContactModel> PairInputs<'_, L> {
-    /// Evaluates the pairs `i[k], j[k]` of one chunk, writing the force on `j` of each pair.
-    fn chunk(
+impl<L: ContactModel> parallel::PairEval for PairInputs<'_, L> {
+    type State = L::State;
+    /// Position, velocity, radius and inverse mass.
+    type First = (DVec3, DVec3, f64, f64);
+
+    #[inline(always)]
+    fn first(&self, a: usize) -> Self::First {
+        (self.x[a], self.v[a], self.radius[a], self.inv_mass[a])
+    }
+
+    #[inline(always)]
+    fn pair(
         &self,
-        i: &[u32],
-        j: &[u32],
-        images: &[Image],
-        states: &mut [L::State],
-        (out, (damping, driving)): PairOuts<'_>,
-        first: usize,
-    ) -> (ContactStats, Option<(usize, Kinematics, Symptom)>) {
-        let mut s = ContactStats::EMPTY;
-        let pairs = i
-            .iter()
-            .zip(j)
-            .zip(images)
-            .zip(states.iter_mut())
-            .zip(out.iter_mut().zip(damping.iter_mut().zip(driving.iter_mut())));
-        for (k, ((((&a, &b), &image), state), (out, (damping, driving)))) in pairs.enumerate() {
-            let (a, b) = (a as usize, b as usize);
-            let xb = if image.is_zero() {
-                self.x[b]
-            } else {
-                self.x[b] + self.domain.shift(image)
-            };
-            let d = xb - self.x[a];
-            let (ra, rb) = (self.radius[a], self.radius[b]);
-            let dist2 = d.length_squared();
-            let reach = ra + rb;
-            if dist2 >= reach * reach {
-                *state = L::State::default();
-                *out = DVec3::ZERO;
-                *damping = DVec3::ZERO;
-                *driving = DVec3::ZERO;
-                continue;
-            }
-            let dist = dist2.sqrt();
-            if dist >= reach {
-                // sqrt rounded up to the contact distance: not touching after all.
-                *state = L::State::default();
-                *out = DVec3::ZERO;
-                *damping = DVec3::ZERO;
-                *driving = DVec3::ZERO;
-                continue;
-            }
-            let n = if dist > 0.0 { d / dist } else { DVec3::X };
-            let relative = if self.strain_rate == 0.0 {
-                self.v[b] - self.v[a]
-            } else {
-                (self.v[b] - self.v[a]) + self.strain_rate * d
-            };
-            let kin = Kinematics {
-                overlap: reach - dist,
-                normal_velocity: -relative.dot(n),
-                // The same expressions as `Kinematics::new`, so a pair run here and through
-                // `pair::dynamic` agree bit for bit.
-                effective_radius: crate::geometry::effective(ra, rb),
-                effective_mass: 1.0 / (self.inv_mass[a] + self.inv_mass[b]),
-                min_radius: ra.min(rb),
-            };
-            let f = self.law.evaluate(&kin, state, self.step);
-            // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
-            // here because a law given a NaN velocity may well return a finite force.
-            if !(f.total.is_finite() && kin.overlap <= kin.min_radius && kin.normal_velocity.is_finite()) {
-                let symptom = if f.total.is_finite() && kin.is_finite() {
-                    Symptom::Overlap
-                } else {
-                    Symptom::NonFinite
-                };
-                return (s, Some((first + k, kin, symptom)));
-            }
-            *out = f.total * n;
-            *damping = f.damping * n;
-            *driving = -f.driving * n;
-            s.contacts += 1;
-            s.dissipation += f.dissipation;
-            s.dissipated_work += f.dissipated_work;
-            s.elastic += self.law.stored_energy(&kin, state, &f);
-            s.neck_sum += self.law.neck_radius(&kin, state);
-            s.virial += f.total * dist;
-            s.driving_virial += f.driving * dist;
-            s.damping_virial += f.damping * dist;
-            s.has_damping |= f.damping != 0.0;
-            s.has_driving |= f.driving != 0.0;
-            if self.auto_step {
-                s.critical_step =
-                    s.critical_step
-                        .min(contact_critical_step(self.law, self.integrator, &kin, &f));
-            }
+        &(xa, va, ra, inv_ma): &Self::First,
+        b: usize,
+        image: Image,
+        state: &mut L::State,
+        s: &mut ContactStats,
+    ) -> Result<Option<parallel::PairForce>, (Kinematics, Symptom)> {
+        let xb = if image.is_zero() {
+            self.x[b]
+        } else {
+            self.x[b] + self.domain.shift(image)
+        };
+        let d = xb - xa;
+        let rb = self.radius[b];
+        let dist2 = d.length_squared();
+        let reach = ra + rb;
+        if dist2 >= reach * reach {
+            *state = L::State::default();
+            return Ok(None);
         }
-        (s, None)
+        let dist = dist2.sqrt();
+        if dist >= reach {
+            // sqrt rounded up to the contact distance: not touching after all.
+            *state = L::State::default();
+            return Ok(None);
+        }
+        let n = if dist > 0.0 { d / dist } else { DVec3::X };
+        let relative = if self.strain_rate == 0.0 {
+            self.v[b] - va
+        } else {
+            (self.v[b] - va) + self.strain_rate * d
+        };
+        let kin = Kinematics {
+            overlap: reach - dist,
+            normal_velocity: -relative.dot(n),
+            // The same expressions as `Kinematics::new`, so a pair run here and through
+            // `pair::dynamic` agree bit for bit.
+            effective_radius: crate::geometry::effective(ra, rb),
+            effective_mass: 1.0 / (inv_ma + self.inv_mass[b]),
+            min_radius: ra.min(rb),
+        };
+        let f = self.law.evaluate(&kin, state, self.step);
+        // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
+        // here because a law given a NaN velocity may well return a finite force.
+        if !(f.total.is_finite() && kin.overlap <= kin.min_radius && kin.normal_velocity.is_finite()) {
+            let symptom = if f.total.is_finite() && kin.is_finite() {
+                Symptom::Overlap
+            } else {
+                Symptom::NonFinite
+            };
+            return Err((kin, symptom));
+        }
+        // Parts that are zero add nothing (but the sign of a zero sum): a law whose part is
+        // zero by construction (Kelvin-Voigt's driving force, neck radius, dissipated work)
+        // then pays nothing for it, the test folding away.
+        s.contacts += 1;
+        s.dissipation += f.dissipation;
+        if f.dissipated_work != 0.0 {
+            s.dissipated_work += f.dissipated_work;
+        }
+        s.elastic += self.law.stored_energy(&kin, state, &f);
+        let neck = self.law.neck_radius(&kin, state);
+        if neck != 0.0 {
+            s.neck_sum += neck;
+        }
+        s.virial += f.total * dist;
+        if f.driving != 0.0 {
+            s.driving_virial += f.driving * dist;
+            s.has_driving = true;
+        }
+        if f.damping != 0.0 {
+            s.damping_virial += f.damping * dist;
+            s.has_damping = true;
+        }
+        if self.auto_step {
+            s.critical_step = s
+                .critical_step
+                .min(contact_critical_step(self.law, self.integrator, &kin, &f));
+        }
+        Ok(Some(parallel::PairForce {
+            normal: n,
+            total: f.total,
+            damping: f.damping,
+            driving: f.driving,
+        }))
     }
 }
 
@@ -594,10 +599,8 @@ impl<L: ContactModel> Solver<L> {
             list,
             states: Vec::new(),
             spare_states: Vec::new(),
-            pair_force: Vec::new(),
-            pair_damping: Vec::new(),
+            blocks: parallel::Blocks::default(),
             damping_force: vec![DVec3::ZERO; n],
-            pair_driving: Vec::new(),
             driving_force: vec![DVec3::ZERO; n],
             time: 0.0,
             dt,
@@ -608,19 +611,19 @@ impl<L: ContactModel> Solver<L> {
             stats: ContactStats::EMPTY,
             energy: Energy::default(),
             drift,
-            chunk_results: Vec::new(),
-            in_offsets: Vec::new(),
-            incoming: Vec::new(),
+            block_results: Vec::new(),
             index_by_id: Vec::new(),
         };
-        solver.rebuild()?;
-        // Sort the particles by cell once, so neighbours sit close in memory; `Particles::id`
-        // keeps the caller's numbering. States are all default yet, so nothing to carry.
-        let order = solver.list.cell_order().to_vec();
+        // Sort the particles by cell once (cells in Morton order), so that neighbours sit
+        // close in memory and the force loop's blocks are compact; `Particles::id` keeps the
+        // caller's numbering. States are all default yet, so nothing to carry.
+        let order = locality_order(
+            &solver.particles.position,
+            &solver.particles.radius,
+            solver.params.skin,
+        );
         solver.particles.permute(&order);
         solver.index_by_id = index_by_id(&solver.particles.id)?;
-        solver.list = VerletList::new(solver.params.skin)?;
-        solver.states.clear();
         solver.rebuild()?;
         solver.check_overlaps()?;
         solver.evaluate_forces(dt)?;
@@ -891,15 +894,7 @@ impl<L: ContactModel> Solver<L> {
             L::State::default(),
         )?;
         core::mem::swap(&mut self.states, &mut self.spare_states);
-        self.pair_force.resize(self.list.pairs().len(), DVec3::ZERO);
-        self.pair_damping.resize(self.list.pairs().len(), DVec3::ZERO);
-        self.pair_driving.resize(self.list.pairs().len(), DVec3::ZERO);
-        parallel::transpose(
-            self.particles.len(),
-            self.list.pairs().j(),
-            &mut self.in_offsets,
-            &mut self.incoming,
-        );
+        self.blocks.index(self.particles.len(), self.list.pairs());
         Ok(())
     }
 
@@ -921,48 +916,22 @@ impl<L: ContactModel> Solver<L> {
             auto_step: matches!(self.params.time_step, TimeStep::Auto { .. }),
             strain_rate: self.strain_rate,
         };
-        let pairs = self.list.pairs();
-        let (pi, pj, pim) = (pairs.i(), pairs.j(), pairs.images());
-        chunked(
+        parallel::force_pass(
             &inputs,
-            pi,
-            pj,
-            pim,
+            self.list.pairs(),
             &mut self.states,
-            (
-                &mut self.pair_force,
-                (&mut self.pair_damping, &mut self.pair_driving),
-            ),
-            &mut self.chunk_results,
+            &mut self.blocks,
+            [&mut p.force, &mut self.damping_force, &mut self.driving_force],
+            &p.mass,
+            g,
+            &mut self.block_results,
         );
         let mut stats = ContactStats::EMPTY;
-        for &(s, failure) in &self.chunk_results {
+        for &(s, failure) in &self.block_results {
             if let Some((k, kin, symptom)) = failure {
                 return Err(self.instability(k, &kin, symptom, &step).into());
             }
             stats.add(&s);
-        }
-        // The books' per-particle dashpot and driving forces, gathered with the forces where
-        // some contact has them (and cleared once, when the last one went).
-        let pair_vectors = parallel::PairVectors {
-            force: &self.pair_force,
-            damping: stats.has_damping.then_some(&self.pair_damping[..]),
-            driving: stats.has_driving.then_some(&self.pair_driving[..]),
-        };
-        parallel::gather(
-            (&mut p.force, &mut self.damping_force, &mut self.driving_force),
-            &p.mass,
-            g,
-            &pair_vectors,
-            pairs.offsets(),
-            &self.in_offsets,
-            &self.incoming,
-        );
-        if self.stats.has_damping && !stats.has_damping {
-            self.damping_force.fill(DVec3::ZERO);
-        }
-        if self.stats.has_driving && !stats.has_driving {
-            self.driving_force.fill(DVec3::ZERO);
         }
         let walls = self.walls.iter_mut().zip(&mut self.wall_states);
         let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);
@@ -1258,6 +1227,40 @@ fn free_flight_distance(skin: f64, radii: &[f64]) -> f64 {
     FREE_FLIGHT_FRACTION * radii.iter().fold(skin, |m, r| m.min(*r))
 }
 
+/// The particles sorted by cell, the cells (`2 r_max + skin` wide, as the neighbour
+/// search's) in Morton order (Z-order: the bits of the three cell coordinates interleaved),
+/// ties by index: a permutation of `0..n` under which a run of consecutive particles fills a
+/// compact region of space whatever the size of the packing, so that most pairs of a block of
+/// the force loop ([`CHUNK`]) stay in it.
+fn locality_order(x: &[DVec3], radius: &[f64], skin: f64) -> Vec<u32> {
+    /// The low 21 bits of `v` spread to every third bit.
+    fn spread(v: u64) -> u64 {
+        let mut v = v & 0x1f_ffff;
+        v = (v | (v << 32)) & 0x001f_0000_0000_ffff;
+        v = (v | (v << 16)) & 0x001f_0000_ff00_00ff;
+        v = (v | (v << 8)) & 0x100f_00f0_0f00_f00f;
+        v = (v | (v << 4)) & 0x10c3_0c30_c30c_30c3;
+        v = (v | (v << 2)) & 0x1249_2492_4924_9249;
+        v
+    }
+    let cell = 2.0 * radius.iter().copied().fold(0.0, f64::max) + skin;
+    let lo = x.iter().fold(DVec3::INFINITY, |m, p| m.min(*p));
+    // A cell coordinate, clamped to 21 bits (`as` saturates, NaN to 0).
+    let coordinate = |a: f64| ((a / cell).floor() as u64).min((1 << 21) - 1);
+    let mut keyed: Vec<(u64, u32)> = x
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let c = *p - lo;
+            let key =
+                spread(coordinate(c.x)) | (spread(coordinate(c.y)) << 1) | (spread(coordinate(c.z)) << 2);
+            (key, k as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, k)| k).collect()
+}
+
 /// Refuses, before anything is wrapped, particles outside the box on a periodic axis and
 /// spheres at least as wide as the box.
 fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
@@ -1329,48 +1332,35 @@ fn kick_inputs<'a>(
     }
 }
 
-/// What the pair loop writes per pair: the force on `j`, and its dashpot and driving parts
-/// for the books.
-type PairOuts<'a> = (&'a mut [DVec3], (&'a mut [DVec3], &'a mut [DVec3]));
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-type ChunkResult = (ContactStats, Option<(usize, Kinematics, Symptom)>);
-
-/// Evaluates the pair list in chunks of [`CHUNK`] pairs (on rayon with the `parallel`
-/// feature), one result per chunk in chunk order.
-fn chunked<L: ContactModel>(
-    inputs: &PairInputs<'_, L>,
-    i: &[u32],
-    j: &[u32],
-    images: &[Image],
-    states: &mut [L::State],
-    (out, (damping, driving)): PairOuts<'_>,
-    results: &mut Vec<ChunkResult>,
-) {
-    let one = |(c, (s, outs)): (usize, (&mut [L::State], PairOuts<'_>))| {
-        let r = c * CHUNK..(c * CHUNK + s.len());
-        inputs.chunk(&i[r.clone()], &j[r.clone()], &images[r.clone()], s, outs, r.start)
-    };
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        let chunks = states.par_chunks_mut(CHUNK).zip(
-            out.par_chunks_mut(CHUNK)
-                .zip(damping.par_chunks_mut(CHUNK).zip(driving.par_chunks_mut(CHUNK))),
-        );
-        chunks.enumerate().map(one).collect_into_vec(results);
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        results.clear();
-        results.extend(
-            states
-                .chunks_mut(CHUNK)
-                .zip(
-                    out.chunks_mut(CHUNK)
-                        .zip(damping.chunks_mut(CHUNK).zip(driving.chunks_mut(CHUNK))),
-                )
-                .enumerate()
-                .map(one),
-        );
+    /// The Morton order: a permutation, the eight cells of a 2x2x2 cube in Z-order (x
+    /// fastest), and one cell's particles by index.
+    #[test]
+    fn locality_order_is_the_z_order_of_the_cells() {
+        let (r, skin) = (0.5, 0.0); // cells 1 wide
+        let mut x = Vec::new();
+        for z in 0..2 {
+            for y in 0..2 {
+                for xx in 0..2 {
+                    x.push(DVec3::new(f64::from(xx), f64::from(y), f64::from(z)) + 0.5);
+                }
+            }
+        }
+        // Reversed input, plus a second particle in the first cell.
+        x.reverse();
+        x.push(DVec3::splat(0.25));
+        let order = locality_order(&x, &vec![r; x.len()], skin);
+        assert_eq!(order, [7, 8, 6, 5, 4, 3, 2, 1, 0]);
+        // Cell (3, 0, 0) follows the whole 2x2x2 cube; (1, 2, 0) comes after (3, 1, 0)'s cube.
+        let far = [
+            DVec3::new(3.5, 0.5, 0.5),
+            DVec3::new(1.5, 2.5, 0.5),
+            DVec3::new(0.5, 0.5, 0.5),
+            DVec3::new(1.5, 1.5, 1.5),
+        ];
+        assert_eq!(locality_order(&far, &[r; 4], skin), [2, 3, 0, 1]);
     }
 }

@@ -1,13 +1,15 @@
-//! The per-particle passes of a step, split into fixed-size chunks that run on rayon with the
-//! `parallel` feature. Every pass is elementwise (or a per-particle gather in a fixed order),
-//! so the result is the same whatever the number of threads.
+//! The per-particle passes of a step and the force loop, split into fixed-size chunks that
+//! run on rayon with the `parallel` feature. Every pass is elementwise, or sums per particle
+//! in one fixed order, so the result is the same whatever the number of threads.
 
 use crate::integrate::Integrator;
 use crate::ledger::{self, Part};
+use crate::neighbour::{Image, PairList};
 use glam::DVec3;
 
-/// Particles per work unit of the per-particle passes.
-const PARTICLE_CHUNK: usize = 8192;
+/// Particles per work unit of the per-particle passes: the force loop's blocks, small enough
+/// that two threads share a 10k packing evenly.
+const PARTICLE_CHUNK: usize = super::CHUNK;
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -129,137 +131,365 @@ pub(crate) fn end_step(
     sum_in_order(&terms)
 }
 
-/// The per-pair vectors [`gather`] sums per particle: the pairs' total forces, and, for the
-/// books, their dashpot and driving parts where some contact has them.
-pub(crate) struct PairVectors<'a> {
-    /// The force on `j` of each pair.
-    pub force: &'a [DVec3],
-    /// The dashpot part of each pair's force on `j`, `None` to leave `damping` alone.
-    pub damping: Option<&'a [DVec3]>,
-    /// The driving part of each pair's force on `j`, `None` to leave `driving` alone.
-    pub driving: Option<&'a [DVec3]>,
+/// What a contact puts into the per-particle sums: its unit normal (from `i` to `j`) and the
+/// scalar total, dashpot and driving parts of its force ([`crate::law::ContactForce`]). The
+/// force on `j` is `total n`, its dashpot part `damping n`, its driving part `-driving n`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct PairForce {
+    /// The unit normal from `i` to `j`.
+    pub normal: DVec3,
+    /// The total normal force, N (compression positive).
+    pub total: f64,
+    /// Its dashpot part, N.
+    pub damping: f64,
+    /// Its driving part, N.
+    pub driving: f64,
 }
 
-/// The pair vectors gathered per particle in one pass over the pair list: `force[p] = g m_p +
-/// sum (force on p as j) - sum (force on j of p's own pairs)`, the incoming pairs first, each
-/// group in pair order — the order a serial scatter over the sorted pair list would add them
-/// in — and the dashpot and driving parts into `damping` and `driving` the same way (without
-/// gravity) when `pairs` has them.
-///
-/// `out_offsets` is the pair list's CSR (pairs `k` with `i = p` in `out_offsets[p]..[p+1]`),
-/// `in_offsets`/`incoming` its transpose (pair indices with `j = p`).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn gather(
-    (force, damping, driving): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
-    mass: &[f64],
-    gravity: DVec3,
-    pairs: &PairVectors<'_>,
-    out_offsets: &[u32],
-    in_offsets: &[u32],
-    incoming: &[u32],
-) {
-    // One monomorphised loop per combination, so that the pair loop has no branch.
-    match (pairs.damping, pairs.driving) {
-        (None, None) => gather_n(
-            [force],
-            mass,
-            [gravity],
-            [pairs.force],
-            (out_offsets, in_offsets, incoming),
-        ),
-        (Some(d), None) => gather_n(
-            [force, damping],
-            mass,
-            [gravity, DVec3::ZERO],
-            [pairs.force, d],
-            (out_offsets, in_offsets, incoming),
-        ),
-        (None, Some(g)) => gather_n(
-            [force, driving],
-            mass,
-            [gravity, DVec3::ZERO],
-            [pairs.force, g],
-            (out_offsets, in_offsets, incoming),
-        ),
-        (Some(d), Some(g)) => gather_n(
-            [force, damping, driving],
-            mass,
-            [gravity, DVec3::ZERO, DVec3::ZERO],
-            [pairs.force, d, g],
-            (out_offsets, in_offsets, incoming),
-        ),
+impl PairForce {
+    /// Adds this pair's force on one of its particles to `acc` (total, dashpot, driving
+    /// sums): `sign = 1` for `j`, `-1` for `i`. A dashpot or driving part that is zero adds
+    /// nothing (only the sign of a zero sum could tell).
+    #[inline(always)]
+    fn add_to(&self, acc: &mut [DVec3; 3], into_j: bool) {
+        let f = self.total * self.normal;
+        if into_j {
+            acc[0] += f
+        } else {
+            acc[0] -= f
+        }
+        if self.damping != 0.0 {
+            let d = self.damping * self.normal;
+            if into_j { acc[1] += d } else { acc[1] -= d }
+        }
+        if self.driving != 0.0 {
+            let g = -self.driving * self.normal;
+            if into_j { acc[2] += g } else { acc[2] -= g }
+        }
     }
 }
 
-/// [`gather`] of `N` per-pair arrays `pair[a]` into `out[a]`, each starting from
-/// `field[a] m_p`.
-// The pair index `k` reads all `N` arrays at once, which an iterator over one of them would not.
-#[allow(clippy::needless_range_loop)]
-fn gather_n<const N: usize>(
-    out: [&mut [DVec3]; N],
-    mass: &[f64],
-    field: [DVec3; N],
-    pair: [&[DVec3]; N],
-    (out_offsets, in_offsets, incoming): (&[u32], &[u32], &[u32]),
-) {
-    let one = |first: usize, out: &mut [&mut [DVec3]; N]| {
-        for q in 0..out[0].len() {
-            let p = first + q;
-            let m = mass[p];
-            let mut sum = field.map(|g| g * m);
-            for &k in &incoming[in_offsets[p] as usize..in_offsets[p + 1] as usize] {
-                for a in 0..N {
-                    sum[a] += pair[a][k as usize];
-                }
-            }
-            for k in out_offsets[p] as usize..out_offsets[p + 1] as usize {
-                for a in 0..N {
-                    sum[a] -= pair[a][k];
-                }
-            }
-            for a in 0..N {
-                out[a][q] = sum[a];
+/// A pair that failed: its index in the pair list, its kinematics and the symptom.
+pub(crate) type PairFailure = (usize, crate::geometry::Kinematics, crate::stability::Symptom);
+
+/// The result of one block of the force pass: its contact statistics (the block's pairs
+/// crossing to a later block first, then its own, each in pair order) and its first failure.
+pub(crate) type BlockResult = (super::ContactStats, Option<PairFailure>);
+
+/// One pair's evaluation, as the force pass calls it.
+pub(crate) trait PairEval: Sync {
+    /// The per-pair state.
+    type State: Send;
+    /// What the evaluation reads of a pair's first particle, read once for all its pairs.
+    type First: Copy;
+
+    /// What [`pair`](Self::pair) reads of particle `a` as the first of a pair.
+    fn first(&self, a: usize) -> Self::First;
+
+    /// Evaluates the listed pair `(a, b)` (`first` read of `a`) with `image` and its
+    /// `state`, adding it to `stats`: `Ok(None)` when the spheres do not touch (the state is
+    /// then reset), `Ok(Some)` for a contact, `Err` for a blow-up.
+    fn pair(
+        &self,
+        first: &Self::First,
+        b: usize,
+        image: Image,
+        state: &mut Self::State,
+        stats: &mut super::ContactStats,
+    ) -> Result<Option<PairForce>, (crate::geometry::Kinematics, crate::stability::Symptom)>;
+}
+
+/// The pair list split into fixed blocks of [`CHUNK`](super::CHUNK) particles for the force
+/// pass, rebuilt with the list ([`Blocks::index`]).
+///
+/// A pair whose `j` lies in a later block than its `i` ("crossing") is evaluated first, its
+/// [`PairForce`] kept in `values`; every other pair is evaluated in its block's walk, which
+/// adds its force to both particles at once. `incoming` lists, per particle, the crossing
+/// pairs that end on it.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Blocks {
+    /// The crossing pairs' indices, block after block, in pair order.
+    crossing: Vec<u32>,
+    /// Per block `b`, its crossing pairs are `crossing[start[b]..start[b + 1]]`.
+    start: Vec<u32>,
+    /// Per particle `p`, `incoming[in_offsets[p]..in_offsets[p + 1]]` are the positions in
+    /// `crossing` of the crossing pairs with `j = p`, ascending.
+    in_offsets: Vec<u32>,
+    incoming: Vec<u32>,
+    /// The crossing pairs' forces of the last evaluation, parallel to `crossing`.
+    values: Vec<PairForce>,
+}
+
+/// `(start, end)` of block `b` of `n` particles.
+#[inline]
+fn block(b: usize, n: usize) -> (usize, usize) {
+    let s = b * super::CHUNK;
+    (s, (s + super::CHUNK).min(n))
+}
+
+impl Blocks {
+    /// Indexes `pairs` (among `n` particles) into blocks. Keeps the buffers' capacity.
+    pub(crate) fn index(&mut self, n: usize, pairs: &PairList) {
+        let (offsets, j) = (pairs.offsets(), pairs.j());
+        self.crossing.clear();
+        self.start.clear();
+        for b in 0..n.div_ceil(super::CHUNK) {
+            let (s, e) = block(b, n);
+            self.start.push(self.crossing.len() as u32);
+            for i in s..e {
+                let r = offsets[i] as usize..offsets[i + 1] as usize;
+                // Neighbours ascend, so the crossing pairs of `i` are a suffix of its range.
+                let own = j[r.clone()].partition_point(|&jj| (jj as usize) < e);
+                self.crossing.extend((r.start + own) as u32..r.end as u32);
             }
         }
-    };
-    let n = mass.len();
-    let mut parts: Vec<[&mut [DVec3]; N]> = Vec::with_capacity(n.div_ceil(PARTICLE_CHUNK));
-    let mut rest = out;
-    while !rest[0].is_empty() {
-        let take = rest[0].len().min(PARTICLE_CHUNK);
-        let mut split = rest.map(|s| s.split_at_mut(take));
-        parts.push(split.each_mut().map(|(head, _)| core::mem::take(head)));
-        rest = split.map(|(_, tail)| tail);
+        self.start.push(self.crossing.len() as u32);
+        // The transpose: a counting sort of the crossing pairs on `j`.
+        self.in_offsets.clear();
+        self.in_offsets.resize(n + 1, 0);
+        for &k in &self.crossing {
+            self.in_offsets[j[k as usize] as usize + 1] += 1;
+        }
+        for p in 0..n {
+            self.in_offsets[p + 1] += self.in_offsets[p];
+        }
+        self.incoming.clear();
+        self.incoming.resize(self.crossing.len(), 0);
+        let mut next: Vec<u32> = self.in_offsets[..n].to_vec();
+        for (slot, &k) in self.crossing.iter().enumerate() {
+            let at = &mut next[j[k as usize] as usize];
+            self.incoming[*at as usize] = slot as u32;
+            *at += 1;
+        }
+        self.values.clear();
+        self.values.resize(self.crossing.len(), PairForce::default());
     }
-    #[cfg(feature = "parallel")]
-    parts
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(c, mut o)| one(c * PARTICLE_CHUNK, &mut o));
-    #[cfg(not(feature = "parallel"))]
-    parts
-        .into_iter()
-        .enumerate()
-        .for_each(|(c, mut o)| one(c * PARTICLE_CHUNK, &mut o));
+
+    /// Bytes held.
+    #[cfg(test)]
+    fn bytes(&self) -> usize {
+        4 * (self.crossing.capacity()
+            + self.start.capacity()
+            + self.in_offsets.capacity()
+            + self.incoming.capacity())
+            + core::mem::size_of::<PairForce>() * self.values.capacity()
+    }
 }
 
-/// The transpose of a pair list: for each particle, the indices of the pairs in which it is
-/// `j`, in pair order (a counting sort on `j`). Reuses the buffers.
-pub(crate) fn transpose(n: usize, j: &[u32], offsets: &mut Vec<u32>, incoming: &mut Vec<u32>) {
-    offsets.clear();
-    offsets.resize(n + 1, 0);
-    for &b in j {
-        offsets[b as usize + 1] += 1;
+/// What the second phase of [`force_pass`] hands one block: its index, its pairs' states and
+/// its particles' total, dashpot and driving forces.
+type BlockWork<'a, S> = (usize, (&'a mut [S], [&'a mut [DVec3]; 3]));
+
+/// Splits `s` into consecutive pieces of the given lengths.
+fn split_lengths<T>(mut s: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut parts = Vec::new();
+    for len in lengths {
+        let (head, tail) = core::mem::take(&mut s).split_at_mut(len);
+        parts.push(head);
+        s = tail;
     }
-    for p in 0..n {
-        offsets[p + 1] += offsets[p];
+    parts
+}
+
+/// The force pass: evaluates every pair of `pairs` with `eval` (the per-pair `states`
+/// parallel to it) and sums the forces per particle into `out` (total force, starting from
+/// `gravity m_p`; dashpot and driving forces, starting from zero), one [`BlockResult`] per
+/// block into `results`, in block order.
+///
+/// The sum of particle `p` takes the pairs ending on it (`j = p`) in pair order, then its own
+/// (`i = p`) in pair order: the order a serial scatter over the sorted pair list adds them
+/// in, for every block partition and so for every thread count. First the crossing pairs of
+/// every block are evaluated (in parallel); then each block starts its particles' sums from
+/// gravity and the crossing pairs ending on them, and walks its particles in order, adding
+/// each of its other pairs' force to `j` (a later particle of the block) and subtracting it
+/// from `i`'s running sum.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn force_pass<E: PairEval>(
+    eval: &E,
+    pairs: &PairList,
+    states: &mut [E::State],
+    blocks: &mut Blocks,
+    out: [&mut [DVec3]; 3],
+    mass: &[f64],
+    gravity: DVec3,
+    results: &mut Vec<BlockResult>,
+) {
+    let n = mass.len();
+    let nb = n.div_ceil(super::CHUNK);
+    let (offsets, pi, pj, images) = (pairs.offsets(), pairs.i(), pairs.j(), pairs.images());
+    let pair_range = |b: usize| {
+        let (s, e) = block(b, n);
+        offsets[s] as usize..offsets[e] as usize
+    };
+    let mut state_parts = split_lengths(states, (0..nb).map(|b| pair_range(b).len()));
+    let start = &blocks.start;
+    let value_parts = split_lengths(
+        &mut blocks.values,
+        (0..nb).map(|b| (start[b + 1] - start[b]) as usize),
+    );
+    // Phase 1: the crossing pairs.
+    let crossing = &blocks.crossing;
+    let first = |(b, (st, vals)): (usize, (&mut &mut [E::State], &mut [PairForce]))| -> BlockResult {
+        let mut stats = super::ContactStats::EMPTY;
+        let p0 = pair_range(b).start;
+        let slots = &crossing[start[b] as usize..start[b + 1] as usize];
+        for (&k, v) in slots.iter().zip(vals.iter_mut()) {
+            let k = k as usize;
+            let state = &mut st[k - p0];
+            let a = eval.first(pi[k] as usize);
+            match eval.pair(&a, pj[k] as usize, images[k], state, &mut stats) {
+                Ok(f) => *v = f.unwrap_or_default(),
+                Err((kin, symptom)) => return (stats, Some((k, kin, symptom))),
+            }
+        }
+        (stats, None)
+    };
+    #[cfg(feature = "parallel")]
+    let crossing_results: Vec<BlockResult> = state_parts
+        .par_iter_mut()
+        .zip(value_parts.into_par_iter())
+        .enumerate()
+        .map(first)
+        .collect();
+    #[cfg(not(feature = "parallel"))]
+    let crossing_results: Vec<BlockResult> = state_parts
+        .iter_mut()
+        .zip(value_parts)
+        .enumerate()
+        .map(first)
+        .collect();
+    // Phase 2: each block's sums.
+    let (values, in_offsets, incoming) = (&blocks.values, &blocks.in_offsets, &blocks.incoming);
+    let second = |(b, (st, o)): BlockWork<'_, E::State>| -> BlockResult {
+        let (s, e) = block(b, n);
+        let [force, damping, driving] = o;
+        for q in 0..e - s {
+            let p = s + q;
+            let mut acc = [gravity * mass[p], DVec3::ZERO, DVec3::ZERO];
+            for &slot in &incoming[in_offsets[p] as usize..in_offsets[p + 1] as usize] {
+                values[slot as usize].add_to(&mut acc, true);
+            }
+            force[q] = acc[0];
+            damping[q] = acc[1];
+            driving[q] = acc[2];
+        }
+        let mut stats = super::ContactStats::EMPTY;
+        let p0 = pair_range(b).start;
+        let mut slot = start[b] as usize;
+        for i in s..e {
+            let q = i - s;
+            let mut acc = [force[q], damping[q], driving[q]];
+            let a = eval.first(i);
+            for k in offsets[i] as usize..offsets[i + 1] as usize {
+                let jj = pj[k] as usize;
+                if jj >= e {
+                    values[slot].add_to(&mut acc, false);
+                    slot += 1;
+                    continue;
+                }
+                match eval.pair(&a, jj, images[k], &mut st[k - p0], &mut stats) {
+                    Ok(Some(f)) => {
+                        let t = f.total * f.normal;
+                        force[jj - s] += t;
+                        acc[0] -= t;
+                        if f.damping != 0.0 {
+                            let d = f.damping * f.normal;
+                            damping[jj - s] += d;
+                            acc[1] -= d;
+                        }
+                        if f.driving != 0.0 {
+                            let g = -f.driving * f.normal;
+                            driving[jj - s] += g;
+                            acc[2] -= g;
+                        }
+                    }
+                    Ok(None) => {}
+                    Err((kin, symptom)) => return (stats, Some((k, kin, symptom))),
+                }
+            }
+            force[q] = acc[0];
+            damping[q] = acc[1];
+            driving[q] = acc[2];
+        }
+        (stats, None)
+    };
+    let [force, damping, driving] = out;
+    #[cfg(feature = "parallel")]
+    state_parts
+        .into_par_iter()
+        .zip(force.par_chunks_mut(super::CHUNK))
+        .zip(damping.par_chunks_mut(super::CHUNK))
+        .zip(driving.par_chunks_mut(super::CHUNK))
+        .map(|(((st, f), d), g)| (st, [f, d, g]))
+        .enumerate()
+        .map(second)
+        .collect_into_vec(results);
+    #[cfg(not(feature = "parallel"))]
+    {
+        results.clear();
+        results.extend(
+            state_parts
+                .into_iter()
+                .zip(force.chunks_mut(super::CHUNK))
+                .zip(damping.chunks_mut(super::CHUNK))
+                .zip(driving.chunks_mut(super::CHUNK))
+                .map(|(((st, f), d), g)| (st, [f, d, g]))
+                .enumerate()
+                .map(second),
+        );
     }
-    incoming.clear();
-    incoming.resize(j.len(), 0);
-    let mut next: Vec<u32> = offsets[..n].to_vec();
-    for (k, &b) in j.iter().enumerate() {
-        let slot = &mut next[b as usize];
-        incoming[*slot as usize] = k as u32;
-        *slot += 1;
+    // Each block: its crossing pairs' statistics first, then its own; the first failure by
+    // pair index (the crossing pairs of a block follow its own in the list).
+    for (r, (c, c_fail)) in results.iter_mut().zip(crossing_results) {
+        let mut stats = c;
+        stats.add(&r.0);
+        let fail = match (c_fail, r.1) {
+            (Some(a), Some(b)) => Some(if a.0 < b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        };
+        *r = (stats, fail);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbour::Pair;
+
+    /// Crossing pairs are exactly those whose `j` lies in a later block, each once, and the
+    /// transpose lists each under its `j` in order.
+    #[test]
+    fn blocks_index_the_crossing_pairs() {
+        let c = super::super::CHUNK;
+        let n = 2 * c + 7;
+        let mut pairs = Vec::new();
+        for i in 0..n as u32 {
+            for d in [1u32, 3, c as u32 - 1, c as u32 + 5] {
+                if ((i + d) as usize) < n {
+                    pairs.push(Pair {
+                        i,
+                        j: i + d,
+                        image: Image::ZERO,
+                    });
+                }
+            }
+        }
+        let list = PairList::from_pairs(n, &pairs).unwrap();
+        let mut blocks = Blocks::default();
+        blocks.index(n, &list);
+        let expected: Vec<u32> = (0..list.len() as u32)
+            .filter(|&k| list.j()[k as usize] as usize / c > list.i()[k as usize] as usize / c)
+            .collect();
+        assert_eq!(blocks.crossing, expected);
+        assert_eq!(blocks.start.len(), n.div_ceil(c) + 1);
+        for p in 0..n {
+            let slots = &blocks.incoming[blocks.in_offsets[p] as usize..blocks.in_offsets[p + 1] as usize];
+            assert!(slots.windows(2).all(|w| w[0] < w[1]));
+            for &s in slots {
+                assert_eq!(list.j()[blocks.crossing[s as usize] as usize] as usize, p);
+            }
+        }
+        assert_eq!(blocks.in_offsets[n] as usize, expected.len());
+        assert!(blocks.bytes() > 0);
     }
 }
