@@ -10,11 +10,14 @@
 
 use crate::failure::{Failure, input};
 use anyhow::Context as _;
+use glam::DVec3;
 use sinterdem::integrate::Integrator;
 use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
-use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, read_lammps_data_file};
+use sinterdem::solver::{
+    LammpsData, MAX_PARTICLES, Particles, Solver, SolverParams, TimeStep, read_lammps_data_file,
+};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -45,6 +48,41 @@ pub struct Args {
     /// The particle integrator.
     #[arg(long, value_name = "NAME", default_value = "velocity-verlet", value_parser = parse_integrator)]
     integrator: Integrator,
+    /// Copies of the packing along x, y and z (each at least 1), placed as LAMMPS's
+    /// `replicate NX NY NZ` places them: copy `(ix, iy, iz)` shifted by `ix Lx, iy Ly, iz Lz`
+    /// in a box `NX Lx` by `NY Ly` by `NZ Lz` from the same lower corner, velocities copied.
+    #[arg(long, num_args = 3, value_names = ["NX", "NY", "NZ"], value_parser = at_least_one)]
+    replicate: Option<Vec<usize>>,
+}
+
+/// The packing `data` copied `counts` times along the axes, as LAMMPS's `replicate` does:
+/// the copies in the order `iz`, `iy`, `ix` (`ix` fastest), each shifted by the box lengths
+/// (from the positions wrapped into the original box), the box grown from its lower corner.
+fn replicate(data: LammpsData, domain: &Domain, counts: [usize; 3]) -> LammpsData {
+    let period = data.hi - data.lo;
+    let copies = counts.iter().product::<usize>();
+    let n = data.position.len();
+    let mut out = LammpsData {
+        lo: data.lo,
+        hi: data.lo + period * DVec3::new(counts[0] as f64, counts[1] as f64, counts[2] as f64),
+        position: Vec::with_capacity(n * copies),
+        velocity: Vec::with_capacity(n * copies),
+        radius: Vec::with_capacity(n * copies),
+        mass: Vec::with_capacity(n * copies),
+    };
+    for iz in 0..counts[2] {
+        for iy in 0..counts[1] {
+            for ix in 0..counts[0] {
+                let shift = period * DVec3::new(ix as f64, iy as f64, iz as f64);
+                out.position
+                    .extend(data.position.iter().map(|x| domain.wrap(*x) + shift));
+                out.velocity.extend_from_slice(&data.velocity);
+                out.radius.extend_from_slice(&data.radius);
+                out.mass.extend_from_slice(&data.mass);
+            }
+        }
+    }
+    out
 }
 
 fn at_least_one(v: &str) -> Result<usize, String> {
@@ -76,11 +114,33 @@ pub fn main(args: &Args) -> Result<(), Failure> {
 /// The run: `Err` for bad input (exit status 2), `Ok(Err)` for a run that failed (1).
 fn run(args: &Args) -> Result<Result<String, Failure>, Failure> {
     let path = args.data.display();
-    let data = read_lammps_data_file(&args.data).map_err(input)?;
-    let n = data.position.len();
-    let domain = Domain::periodic_box(data.lo, data.hi)
+    let mut data = read_lammps_data_file(&args.data).map_err(input)?;
+    let mut domain = Domain::periodic_box(data.lo, data.hi)
         .with_context(|| format!("{path}: the box"))
         .map_err(input)?;
+    if let Some(counts) = &args.replicate {
+        let counts = [counts[0], counts[1], counts[2]];
+        let total = counts
+            .iter()
+            .try_fold(data.position.len(), |n, &c| n.checked_mul(c))
+            .filter(|&n| n <= MAX_PARTICLES)
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--replicate {} {} {}: {} particles copied that often exceed the limit of {MAX_PARTICLES}",
+                    counts[0],
+                    counts[1],
+                    counts[2],
+                    data.position.len()
+                )
+            })
+            .map_err(input)?;
+        data = replicate(data, &domain, counts);
+        debug_assert_eq!(data.position.len(), total);
+        domain = Domain::periodic_box(data.lo, data.hi)
+            .with_context(|| format!("{path}: the replicated box"))
+            .map_err(input)?;
+    }
+    let n = data.position.len();
     // Image flags unwrap the positions out of the box; wrapping them back is what the solver
     // did itself before it refused positions outside a periodic box (the same bits).
     let position = data.position.iter().map(|x| domain.wrap(*x)).collect();
