@@ -143,7 +143,11 @@ fn run(args: &Args) -> Result<Result<String, Failure>, Failure> {
     let n = data.position.len();
     // Image flags unwrap the positions out of the box; wrapping them back is what the solver
     // did itself before it refused positions outside a periodic box (the same bits).
-    let position = data.position.iter().map(|x| domain.wrap(*x)).collect();
+    // In place: the data's arrays become the particles' (no second copy held for the run).
+    let mut position = data.position;
+    for x in &mut position {
+        *x = domain.wrap(*x);
+    }
     let particles = Particles::with_masses(position, data.velocity, data.radius, data.mass)
         .with_context(|| format!("{path}: the atoms"))
         .map_err(input)?;

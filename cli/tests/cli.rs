@@ -204,17 +204,23 @@ fn tiny_scene_runs_and_writes_its_series() {
     assert!(dir.join("tiny/chart.svg").is_file());
 }
 
-#[test]
-fn packing_prints_the_summary_line() {
-    let dir = scratch("packing");
+/// Writes `two.data` into `dir`: two 1 mm spheres of the packing deck just touching in a
+/// periodic box.
+fn two_spheres(dir: &std::path::Path) -> std::path::PathBuf {
     let data = dir.join("two.data");
-    // Two 1 mm spheres of the packing deck just touching in a periodic box.
     std::fs::write(
         &data,
         "two spheres\n\n2 atoms\n0 0.01 xlo xhi\n0 0.01 ylo yhi\n0 0.01 zlo zhi\n\nAtoms # sphere\n\n\
          1 1 0.002 2500 0.004 0.005 0.005\n2 1 0.002 2500 0.00599 0.005 0.005\n",
     )
     .unwrap();
+    data
+}
+
+#[test]
+fn packing_prints_the_summary_line() {
+    let dir = scratch("packing");
+    let data = two_spheres(&dir);
     let out = run(&[
         "packing",
         "--data",
@@ -255,6 +261,46 @@ fn packing_prints_the_summary_line() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert_contains(&text(&out.stderr), &["absent.data"]);
+}
+
+/// `--replicate 2 3 1`: six copies of the two touching spheres, each copy moving as the
+/// original, so six times the particles and the kinetic energy; a count of 0 is refused.
+#[test]
+fn packing_replicates_the_data() {
+    let dir = scratch("packing_replicate");
+    let data = two_spheres(&dir);
+    let ke = |extra: &[&str]| -> (String, f64) {
+        let mut args = vec!["packing", "--data", path(&data), "--steps", "20"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+        let line = text(&out.stdout);
+        let ke = line
+            .split(' ')
+            .find_map(|f| f.strip_prefix("ke_end="))
+            .unwrap()
+            .parse()
+            .unwrap();
+        (line, ke)
+    };
+    let (_, one) = ke(&[]);
+    assert!(one > 0.0);
+    let (line, six) = ke(&["--replicate", "2", "3", "1"]);
+    assert_contains(&line, &["N=12 "]);
+    assert!((six / (6.0 * one) - 1.0).abs() < 1e-8, "{six} against 6 x {one}");
+    let out = run(&[
+        "packing",
+        "--data",
+        path(&data),
+        "--steps",
+        "1",
+        "--replicate",
+        "2",
+        "0",
+        "1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(&text(&out.stderr), &["--replicate", "\"0\""]);
 }
 
 #[test]
