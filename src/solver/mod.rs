@@ -54,9 +54,10 @@ use glam::DVec3;
 use thiserror::Error;
 
 /// Estimated memory of one particle in a run, bytes: its arrays, its share of the pair list
-/// (and of the previous list kept for the state carry-over), the per-pair forces and states
-/// (about 490 bytes measured for the packing benchmark, `docs/performance.md`; doubled for
-/// the larger states of the sintering laws).
+/// (and of the previous list kept for the state carry-over), the forces kept for the pairs
+/// crossing between blocks of the force loop, and the states (a peak of about 470 bytes
+/// measured for the packing benchmark, `docs/performance.md`; doubled for the larger states
+/// of the sintering laws).
 pub const BYTES_PER_PARTICLE: usize = 1024;
 
 /// Most particles a scene's packing or a data-file header may ask for: about 20 GB at
