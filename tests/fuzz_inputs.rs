@@ -205,7 +205,7 @@ fn check_scene(scene: &Scene) {
     assert!(scene.snapshot_interval.is_finite() && scene.snapshot_interval >= 0.0);
     assert!(scene.skin.is_finite() && scene.skin > 0.0);
     assert!(scene.end_time / scene.series_interval <= sinterdem::spec::MAX_SERIES_ROWS);
-    assert!(scene.packing.count <= sinterdem::solver::MAX_PARTICLES);
+    assert!(scene.packing.count() <= sinterdem::solver::MAX_PARTICLES);
 }
 
 /// Steps a small scene that validates: the solver must give a typed error or a run.
@@ -319,7 +319,7 @@ proptest! {
         let text = small_scene_text(&mut rng, &bases, &pool);
         if let Ok(Ok(scene)) = toml::from_str::<SceneSpec>(&text).map(|s| s.build("fuzz")) {
             // Within the limits a generation may still take a million sweeps: minutes.
-            if scene.packing.count <= 64 && scene.packing.max_sweeps <= 20_000 {
+            if scene.packing.count() <= 64 && scene.packing.spec().is_some_and(|s| s.max_sweeps <= 20_000) {
                 scene.law.visit(Steps(&scene));
             }
         }
@@ -426,7 +426,7 @@ fn the_edits_reach_both_valid_and_refused_documents() {
         let mut rng = Rng(seed);
         let text = small_scene_text(&mut rng, &bases, &pool);
         if let Ok(Ok(scene)) = toml::from_str::<SceneSpec>(&text).map(|s| s.build("fuzz")) {
-            stepped += usize::from(scene.packing.count <= 64);
+            stepped += usize::from(scene.packing.count() <= 64);
         }
     }
     eprintln!(

@@ -71,7 +71,7 @@ fn shipped_scenes_parse_and_choose_their_laws() {
     // then released to 0 Pa.
     let free = load(&scene_path("free_sintering")).unwrap();
     assert!(free.walls.is_empty());
-    assert_eq!(free.packing.periodic, [true; 3]);
+    assert_eq!(free.packing.periodic(), [true; 3]);
     let servo = free.box_control.as_ref().expect("a box servo");
     assert_eq!(servo.stress.value(0.0), 1e6);
     assert_eq!(servo.stress.value(1.0), 0.0);
@@ -112,8 +112,8 @@ fn shipped_scenes_packings_generate() {
     for name in SCENES {
         let scene = load(&scene_path(name)).unwrap();
         let p = scene.packing.generate().unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(p.radii.len(), scene.packing.count);
-        assert!((p.fraction() - scene.packing.fraction).abs() < 1e-12);
+        assert_eq!(p.radii.len(), scene.packing.count());
+        assert!((p.fraction() - scene.packing.spec().unwrap().fraction).abs() < 1e-12);
     }
 }
 

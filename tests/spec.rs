@@ -514,29 +514,23 @@ fn defaults_are_the_library_defaults() {
     assert_eq!(study.quasi_static_options(), QuasiStaticOptions::default());
     assert_eq!(study.dynamic_options(), DynamicOptions::default());
     // A scene's numerics default to the solver's.
-    let n = NumericsTable::default();
     let solver = SolverParams::default();
-    assert_eq!(
-        solver.time_step,
-        TimeStep::Auto {
-            safety: n.safety_factor,
-            max: n.max_time_step
-        }
-    );
-    assert_eq!(n.integrator, solver.integrator.name());
+    let TimeStep::Auto { safety, max } = solver.time_step else {
+        panic!("the solver's default step is automatic")
+    };
+    assert_eq!(NumericsTable::default().safety_factor, None);
     let scene = toml::from_str::<SceneSpec>(&scene_text("[law]\nkind = \"sintering\"\n")).unwrap();
     let scene = scene.build("defaults").unwrap();
+    assert_eq!(scene.integrator, solver.integrator);
+    assert_eq!(scene.mass_scaling, 1.0);
     // The library's automatic step, its `max` bounded by the run and its output intervals.
     let cap = [scene.end_time, scene.series_interval, scene.snapshot_interval]
         .into_iter()
-        .fold(n.max_time_step, f64::min);
-    assert!(cap < n.max_time_step);
+        .fold(max, f64::min);
+    assert!(cap < max);
     assert_eq!(
         scene.solver_params().time_step,
-        TimeStep::Auto {
-            safety: n.safety_factor,
-            max: cap
-        }
+        TimeStep::Auto { safety, max: cap }
     );
     assert_eq!(
         scene.law,

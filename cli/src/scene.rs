@@ -29,7 +29,7 @@ use sinterdem::ContactModel;
 use sinterdem::solver::Solver;
 use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
-use sinterdem::spec::{LawVisitor, Scene, SceneSpec};
+use sinterdem::spec::{LawVisitor, PackingSource, Scene, SceneSpec, WallLaw};
 use std::fs::File;
 use std::io::{BufWriter, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -76,8 +76,9 @@ struct Summary {
 /// The scene file at `path`, named after it when it gives no name.
 fn load(path: &Path) -> anyhow::Result<Scene> {
     let stem = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy());
+    let base = path.parent().unwrap_or(Path::new(""));
     read_toml::<SceneSpec>(path, "scene file")?
-        .build(&stem)
+        .build_in(&stem, base)
         .map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
@@ -96,7 +97,10 @@ impl LawVisitor for Run<'_> {
     type Output = anyhow::Result<Summary>;
 
     fn visit<L: ContactModel>(self, law: L) -> Self::Output {
-        run(&self, law)
+        match &self.scene.wall_law {
+            WallLaw::KelvinVoigt(wall_law) => run(&self, law, *wall_law),
+            _ => run(&self, law.clone(), law),
+        }
     }
 }
 
@@ -115,7 +119,7 @@ impl Outputs<'_> {
     }
 
     /// Appends a row, flushed whole to the file.
-    fn record<L: ContactModel>(&mut self, solver: &Solver<L>) -> anyhow::Result<()> {
+    fn record<L: ContactModel, W: ContactModel>(&mut self, solver: &Solver<L, W>) -> anyhow::Result<()> {
         let io = self.io();
         let r = SeriesRecord::of(solver);
         self.series.write(&r).map_err(&io)?;
@@ -125,7 +129,7 @@ impl Outputs<'_> {
     }
 
     /// Writes the next snapshot, then the PVD that lists it.
-    fn snapshot<L: ContactModel>(&mut self, solver: &Solver<L>) -> anyhow::Result<()> {
+    fn snapshot<L: ContactModel, W: ContactModel>(&mut self, solver: &Solver<L, W>) -> anyhow::Result<()> {
         let io = self.io();
         let file = files::snapshot_name(self.progress.snapshots.len());
         let mut bytes = Vec::new();
@@ -137,7 +141,11 @@ impl Outputs<'_> {
 
     /// Writes the checkpoint of this moment: the series synced to disk first, so the
     /// checkpoint never counts a byte the file could lose.
-    fn checkpoint<L: ContactModel>(&mut self, solver: &Solver<L>, finished: bool) -> anyhow::Result<()> {
+    fn checkpoint<L: ContactModel, W: ContactModel>(
+        &mut self,
+        solver: &Solver<L, W>,
+        finished: bool,
+    ) -> anyhow::Result<()> {
         let io = self.io();
         let out = self.series.get_mut();
         out.flush().map_err(&io)?;
@@ -161,16 +169,22 @@ fn write_pvd_file(dir: &Path, snapshots: &[(f64, String)]) -> anyhow::Result<()>
 
 /// The solver, the outputs and the schedule of a new run, with its first row, snapshot and
 /// checkpoint written.
-fn start<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<L>, Outputs<'a>)> {
+fn start<'a, L: ContactModel, W: ContactModel>(
+    ctx: &Run<'a>,
+    law: L,
+    wall_law: W,
+) -> anyhow::Result<(Solver<L, W>, Outputs<'a>)> {
     let (scene, packing) = (ctx.scene, ctx.packing);
-    let particles = packing.particles(scene.density, scene.mass_scaling)?;
+    let particles = scene
+        .packing
+        .particles(packing, scene.density, scene.mass_scaling)?;
     let domain = packing.domain()?;
     let walls = scene
         .walls
         .iter()
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
         .collect::<Result<Vec<_>, _>>()?;
-    let solver = Solver::new(law, particles, domain, walls, scene.solver_params())?;
+    let solver = Solver::with_wall_law(law, wall_law, particles, domain, walls, scene.solver_params())?;
     let path = ctx.dir.join(files::SERIES);
     let file = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
     let series = SeriesWriter::with_wall_names(BufWriter::new(file), &scene.wall_names())?;
@@ -200,11 +214,15 @@ fn start<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<L
 }
 
 /// The solver and outputs of the checkpoint, the directory rolled back to it.
-fn resume<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<L>, Outputs<'a>)> {
+fn resume<'a, L: ContactModel, W: ContactModel>(
+    ctx: &Run<'a>,
+    law: L,
+    wall_law: W,
+) -> anyhow::Result<(Solver<L, W>, Outputs<'a>)> {
     let path = ctx.dir.join(checkpoint::FILE);
-    let (progress, saved) = checkpoint::read::<L::State>(&path, ctx.identity)?;
-    let solver =
-        Solver::restore(law, saved).with_context(|| format!("{}: the solver state", path.display()))?;
+    let (progress, saved) = checkpoint::read::<L::State, W::State>(&path, ctx.identity)?;
+    let solver = Solver::restore_with_wall_law(law, wall_law, saved)
+        .with_context(|| format!("{}: the solver state", path.display()))?;
     let file = files::roll_back(ctx.dir, &progress, |s| write_pvd_file(ctx.dir, s))?;
     let series = SeriesWriter::resume(
         BufWriter::new(file),
@@ -221,12 +239,12 @@ fn resume<'a, L: ContactModel>(ctx: &Run<'a>, law: L) -> anyhow::Result<(Solver<
 }
 
 /// The run loop, monomorphised for the scene's law.
-fn run<L: ContactModel>(ctx: &Run<'_>, law: L) -> anyhow::Result<Summary> {
+fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> anyhow::Result<Summary> {
     let scene = ctx.scene;
     let (mut solver, mut out) = if ctx.resume {
-        resume(ctx, law)?
+        resume(ctx, law, wall_law)?
     } else {
-        start(ctx, law)?
+        start(ctx, law, wall_law)?
     };
     let mut meter = Meter::new(0.0, 0.25);
     let started = Instant::now();
@@ -386,13 +404,18 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
     let first = &s.records[0];
     let last = s.records.last().expect("at least the initial record");
     let n = packing.radii.len();
+    let origin = match &scene.packing {
+        PackingSource::Data(d) => format!("from {}", d.path.display()),
+        _ => format!(
+            "{} sweeps, largest overlap {:.1e} r",
+            packing.sweeps, packing.max_overlap
+        ),
+    };
     println!(
-        "scene {}: {} law, {n} particles, packing fraction {:.3} ({} sweeps, largest overlap {:.1e} r)",
+        "scene {}: {} law, {n} particles, packing fraction {:.3} ({origin})",
         scene.name,
         scene.law.name(),
         packing.fraction(),
-        packing.sweeps,
-        packing.max_overlap
     );
     println!(
         "  {} steps to t = {:.4e} s, dt in [{:.3e}, {:.3e}] s, {:.2} s wall time ({:.3e} particle-steps/s)",

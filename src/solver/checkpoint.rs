@@ -11,10 +11,11 @@ use glam::DVec3;
 
 /// Layout version of [`SolverCheckpoint`]: raised whenever a field is added, removed or
 /// changes meaning, so that a file format built on it can refuse an old checkpoint.
-pub const CHECKPOINT_LAYOUT: u32 = 3;
+pub const CHECKPOINT_LAYOUT: u32 = 4;
 
-/// Everything a [`Solver`] needs to go on as if it had not stopped, except the law
-/// ([`Solver::checkpoint`], [`Solver::restore`]).
+/// Everything a [`Solver`] needs to go on as if it had not stopped, except the laws
+/// ([`Solver::checkpoint`], [`Solver::restore`], [`Solver::restore_with_wall_law`]). `S` is
+/// the state of the pair law, `WS` that of the wall law (the same by default).
 ///
 /// It holds the particles in the solver's order (with their ids), the domain, the walls with
 /// their speeds and last forces (a servo's state), the settings (integrator, time step,
@@ -25,10 +26,10 @@ pub const CHECKPOINT_LAYOUT: u32 = 3;
 /// time, with no position to save. What the solver derives from these (the transposed pair
 /// list, the id index, work buffers) is rebuilt on [`Solver::restore`] by the same code.
 ///
-/// The law is not in it: its parameters are the caller's configuration, and what a law
+/// The laws are not in it: their parameters are the caller's configuration, and what a law
 /// caches ([`ContactModel::prepare`]) is recomputed from the step before every evaluation,
-/// by the same expressions, so it comes back exactly. Only its
-/// [`name`](ContactModel::name) is recorded, and checked on restore. The crate's laws are
+/// by the same expressions, so it comes back exactly. Only their
+/// [`name`](ContactModel::name)s are recorded, and checked on restore. The crate's laws are
 /// serde values themselves (as their parameters, validated on reading), for a code that saves
 /// the law beside the checkpoint. (A law of your own whose `prepare` keeps more than a cache
 /// of the step must be saved so too.)
@@ -70,11 +71,13 @@ pub const CHECKPOINT_LAYOUT: u32 = 3;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SolverCheckpoint<S> {
+pub struct SolverCheckpoint<S, WS = S> {
     /// [`CHECKPOINT_LAYOUT`] of the code that wrote it.
     pub layout: u32,
     /// [`ContactModel::name`] of the law of the run.
     pub law: String,
+    /// [`ContactModel::name`] of the wall law of the run (layout 4).
+    pub wall_law: String,
     particles: Particles,
     domain: Domain,
     walls: Vec<Wall>,
@@ -85,7 +88,8 @@ pub struct SolverCheckpoint<S> {
     max_radius: f64,
     builds: u64,
     states: Vec<S>,
-    wall_states: Vec<Vec<S>>,
+    /// The particle-wall contact states, in the wall law's state (layout 4).
+    wall_states: Vec<Vec<WS>>,
     time: f64,
     dt: f64,
     /// The automatic step from the contacts alone (layout 2).
@@ -104,7 +108,7 @@ pub struct SolverCheckpoint<S> {
     drift: Option<DriftMonitor>,
 }
 
-impl<S> SolverCheckpoint<S> {
+impl<S, WS> SolverCheckpoint<S, WS> {
     /// Simulated time of the checkpoint, s.
     #[must_use]
     pub fn time(&self) -> f64 {
@@ -127,13 +131,26 @@ fn mismatch(what: &'static str, value: usize, expected: &'static str) -> SolverE
 }
 
 impl<L: ContactModel> Solver<L> {
-    /// The whole state of the solver now, to continue later with [`Solver::restore`]: see
-    /// [`SolverCheckpoint`].
+    /// The solver `checkpoint` was taken of, evaluating every contact with `law` (the law of
+    /// that run: same kind, same parameters), the wall contacts too:
+    /// [`Solver::restore_with_wall_law`] with `law` for both.
+    ///
+    /// # Errors
+    /// As [`Solver::restore_with_wall_law`].
+    pub fn restore(law: L, checkpoint: SolverCheckpoint<L::State>) -> Result<Self, SolverError> {
+        Self::restore_with_wall_law(law.clone(), law, checkpoint)
+    }
+}
+
+impl<L: ContactModel, W: ContactModel> Solver<L, W> {
+    /// The whole state of the solver now, to continue later with [`Solver::restore`] or
+    /// [`Solver::restore_with_wall_law`]: see [`SolverCheckpoint`].
     #[must_use]
-    pub fn checkpoint(&self) -> SolverCheckpoint<L::State> {
+    pub fn checkpoint(&self) -> SolverCheckpoint<L::State, W::State> {
         SolverCheckpoint {
             layout: CHECKPOINT_LAYOUT,
             law: self.law.name().to_owned(),
+            wall_law: self.wall_law.name().to_owned(),
             particles: self.particles.clone(),
             domain: self.domain,
             walls: self.walls.clone(),
@@ -160,17 +177,21 @@ impl<L: ContactModel> Solver<L> {
         }
     }
 
-    /// The solver `checkpoint` was taken of, evaluating its contacts with `law` (the law of
-    /// that run: same kind, same parameters). Its steps from here on are those the saved
-    /// solver would have taken, bit for bit.
+    /// The solver `checkpoint` was taken of, evaluating its pairs with `law` and its wall
+    /// contacts with `wall_law` (the laws of that run: same kinds, same parameters). Its steps
+    /// from here on are those the saved solver would have taken, bit for bit.
     ///
     /// # Errors
-    /// [`SolverError::Checkpoint`] naming what does not fit: another layout version, a law of
-    /// another name, arrays of inconsistent lengths; [`SolverError::Parameter`] for ids that
+    /// [`SolverError::Checkpoint`] naming what does not fit: another layout version, a law or
+    /// wall law of another name, arrays of inconsistent lengths; [`SolverError::Parameter`] for ids that
     /// are not `0..n` each once;
     /// [`SolverError::Neighbour`] for a pair list that is not a valid sorted list of the
     /// particles.
-    pub fn restore(law: L, checkpoint: SolverCheckpoint<L::State>) -> Result<Self, SolverError> {
+    pub fn restore_with_wall_law(
+        law: L,
+        wall_law: W,
+        checkpoint: SolverCheckpoint<L::State, W::State>,
+    ) -> Result<Self, SolverError> {
         let c = checkpoint;
         if c.layout != CHECKPOINT_LAYOUT {
             return Err(mismatch(
@@ -184,6 +205,13 @@ impl<L: ContactModel> Solver<L> {
                 what: "law",
                 found: format!("{:?}", c.law),
                 expected: format!("{:?}, the law given to restore", law.name()),
+            });
+        }
+        if c.wall_law != wall_law.name() {
+            return Err(SolverError::Checkpoint {
+                what: "wall law",
+                found: format!("{:?}", c.wall_law),
+                expected: format!("{:?}, the wall law given to restore", wall_law.name()),
             });
         }
         let p = &c.particles;
@@ -241,6 +269,7 @@ impl<L: ContactModel> Solver<L> {
         let n_pairs = c.states.len();
         let mut solver = Self {
             law,
+            wall_law,
             particles: c.particles,
             domain: c.domain,
             walls: c.walls,

@@ -353,10 +353,15 @@ impl ContactStats {
     };
 }
 
-/// The minimal DEM solver, generic over the contact law.
+/// The minimal DEM solver, generic over the contact law `L` of the particle pairs and the
+/// law `W` of the particle-wall contacts (the same law by default: [`Solver::new`]; another
+/// one with [`Solver::with_wall_law`], say a non-cohesive [`KelvinVoigt`](crate::KelvinVoigt)
+/// die around a sintering powder).
 #[derive(Debug, Clone)]
-pub struct Solver<L: ContactModel> {
+pub struct Solver<L: ContactModel, W: ContactModel = L> {
     law: L,
+    /// The law of the particle-wall contacts.
+    wall_law: W,
     particles: Particles,
     domain: Domain,
     walls: Vec<Wall>,
@@ -378,7 +383,7 @@ pub struct Solver<L: ContactModel> {
     wall_driving: Vec<DVec3>,
     /// The dashpot forces of each wall on its spheres, for the books.
     wall_damping: Vec<DVec3>,
-    wall_states: Vec<Vec<L::State>>,
+    wall_states: Vec<Vec<W::State>>,
     time: f64,
     dt: f64,
     /// The automatic step from the contacts alone (`safety` times their critical step, at
@@ -510,9 +515,26 @@ impl<L: ContactModel> PairInputs<'_, L> {
 }
 
 impl<L: ContactModel> Solver<L> {
-    /// A solver for `particles` in `domain` between `walls`, evaluating every contact with
-    /// `law`. Forces are evaluated once here, so the first [`step`](Self::step) starts from
-    /// them.
+    /// A solver for `particles` in `domain` between `walls`, evaluating every contact, the
+    /// particle-wall contacts too, with `law`: [`Solver::with_wall_law`] with `law` for both.
+    ///
+    /// # Errors
+    /// As [`Solver::with_wall_law`].
+    pub fn new(
+        law: L,
+        particles: Particles,
+        domain: Domain,
+        walls: Vec<Wall>,
+        params: SolverParams,
+    ) -> Result<Self, SolverError> {
+        Self::with_wall_law(law.clone(), law, particles, domain, walls, params)
+    }
+}
+
+impl<L: ContactModel, W: ContactModel> Solver<L, W> {
+    /// A solver for `particles` in `domain` between `walls`, evaluating the particle pairs
+    /// with `law` and the particle-wall contacts with `wall_law`. Forces are evaluated once
+    /// here, so the first [`step`](Self::step) starts from them.
     ///
     /// **The particles are reordered here**, sorted by neighbour-list cell so that neighbours
     /// sit close in memory: particle `k` of [`particles`](Self::particles) is in general not
@@ -527,8 +549,9 @@ impl<L: ContactModel> Solver<L> {
     /// `0..n` each once), [`SolverError::Neighbour`] when the
     /// neighbour search refuses the particles, [`SolverError::Unstable`] if the initial forces
     /// are not finite.
-    pub fn new(
+    pub fn with_wall_law(
         law: L,
+        wall_law: W,
         particles: Particles,
         domain: Domain,
         walls: Vec<Wall>,
@@ -584,7 +607,8 @@ impl<L: ContactModel> Solver<L> {
         let free_flight = free_flight_distance(params.skin, &particles.radius);
         let mut solver = Self {
             law,
-            wall_states: vec![vec![L::State::default(); n]; walls.len()],
+            wall_law,
+            wall_states: vec![vec![W::State::default(); n]; walls.len()],
             wall_driving: vec![DVec3::ZERO; walls.len()],
             wall_damping: vec![DVec3::ZERO; walls.len()],
             particles,
@@ -681,10 +705,23 @@ impl<L: ContactModel> Solver<L> {
         self.index_by_id.get(id as usize).map(|&k| k as usize)
     }
 
-    /// The law.
+    /// The law of the particle pairs.
     #[must_use]
     pub fn law(&self) -> &L {
         &self.law
+    }
+
+    /// The law of the particle-wall contacts.
+    #[must_use]
+    pub fn wall_law(&self) -> &W {
+        &self.wall_law
+    }
+
+    /// The particle-wall contact states: `wall_states()[w][k]` is that of wall `w` with the
+    /// particle at `k` (the solver's order), the default state where they do not touch.
+    #[must_use]
+    pub fn wall_states(&self) -> &[Vec<W::State>] {
+        &self.wall_states
     }
 
     /// The walls.
@@ -907,6 +944,7 @@ impl<L: ContactModel> Solver<L> {
     fn evaluate_forces(&mut self, dt: f64) -> Result<(), SolverError> {
         let step = Step::new(dt, self.time, self.params.temperature.value(self.time))?;
         self.law.prepare(&step);
+        self.wall_law.prepare(&step);
         let p = &mut self.particles;
         let g = self.params.gravity;
         let inputs = PairInputs {
@@ -980,10 +1018,10 @@ impl<L: ContactModel> Solver<L> {
                 };
                 let geo = sphere_wall(&sphere, w.point, w.normal, wall_velocity);
                 if !geo.kinematics.in_contact() {
-                    *state = L::State::default();
+                    *state = W::State::default();
                     continue;
                 }
-                let f = self.law.evaluate(&geo.kinematics, state, &step);
+                let f = self.wall_law.evaluate(&geo.kinematics, state, &step);
                 if !(f.total.is_finite()
                     && geo.kinematics.overlap <= p.radius[q]
                     && geo.kinematics.normal_velocity.is_finite())
@@ -997,10 +1035,10 @@ impl<L: ContactModel> Solver<L> {
                     return Err(Instability {
                         contact: p.id[q] as usize,
                         wall: Some(w_index),
-                        law: self.law.name(),
+                        law: self.wall_law.name(),
                         time: self.time,
                         dt,
-                        stable_dt: probe_step(&self.law, self.params.integrator, &kin, &step),
+                        stable_dt: probe_step(&self.wall_law, self.params.integrator, &kin, &step),
                         symptom,
                     }
                     .into());
@@ -1018,10 +1056,10 @@ impl<L: ContactModel> Solver<L> {
                 stats.wall_contacts += 1;
                 stats.dissipation += f.dissipation;
                 stats.dissipated_work += f.dissipated_work;
-                stats.elastic += self.law.stored_energy(&geo.kinematics, state, &f);
+                stats.elastic += self.wall_law.stored_energy(&geo.kinematics, state, &f);
                 if inputs.auto_step {
                     stats.critical_step = stats.critical_step.min(contact_critical_step(
-                        &self.law,
+                        &self.wall_law,
                         self.params.integrator,
                         &geo.kinematics,
                         &f,

@@ -100,7 +100,7 @@ pub struct SeriesRecord {
 impl SeriesRecord {
     /// The state of `solver` now.
     #[must_use]
-    pub fn of<L: ContactModel>(solver: &Solver<L>) -> Self {
+    pub fn of<L: ContactModel, M: ContactModel>(solver: &Solver<L, M>) -> Self {
         let e = solver.energy();
         let extent = solver.extents();
         Self {
@@ -354,7 +354,7 @@ pub fn column_unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'stat
 }
 
 /// Mean overlap in m of the particle-particle contacts of the solver's neighbour list.
-fn mean_overlap<L: ContactModel>(solver: &Solver<L>) -> f64 {
+fn mean_overlap<L: ContactModel, M: ContactModel>(solver: &Solver<L, M>) -> f64 {
     let p = solver.particles();
     let domain = solver.domain();
     let (mut sum, mut count) = (0.0, 0usize);
@@ -389,7 +389,7 @@ impl<W: Write> SeriesWriter<W> {
     ///
     /// # Errors
     /// The error of `out`.
-    pub fn new<L: ContactModel>(out: W, solver: &Solver<L>) -> io::Result<Self> {
+    pub fn new<L: ContactModel, M: ContactModel>(out: W, solver: &Solver<L, M>) -> io::Result<Self> {
         let names: Vec<String> = (0..solver.walls().len()).map(|k| format!("wall{k}")).collect();
         Self::with_wall_names(out, &names)
     }
@@ -448,7 +448,7 @@ impl<W: Write> SeriesWriter<W> {
     /// # Errors
     /// The error of the output; [`io::ErrorKind::InvalidInput`] when the solver has another
     /// number of walls than the writer has names.
-    pub fn record<L: ContactModel>(&mut self, solver: &Solver<L>) -> io::Result<()> {
+    pub fn record<L: ContactModel, M: ContactModel>(&mut self, solver: &Solver<L, M>) -> io::Result<()> {
         self.write(&SeriesRecord::of(solver))
     }
 
@@ -557,7 +557,10 @@ pub struct Frame<'a> {
 ///
 /// # Errors
 /// The error of `out`.
-pub fn write_vtu<L: ContactModel, W: Write>(out: W, solver: &Solver<L>) -> io::Result<()> {
+pub fn write_vtu<L: ContactModel, M: ContactModel, W: Write>(
+    out: W,
+    solver: &Solver<L, M>,
+) -> io::Result<()> {
     let p = solver.particles();
     let (coordination, neck) = solver.per_particle_contacts();
     write_vtu_frame(

@@ -49,6 +49,18 @@ pub enum SpecError {
         /// Why it is not used, e.g. `with motion = "servo"`.
         reason: String,
     },
+    /// `[table] key = value: message`: the file the key names cannot be used (it cannot be
+    /// read, or what it holds is wrong, as the message says).
+    File {
+        /// Key path of the table, empty at the top level.
+        table: String,
+        /// The key.
+        key: String,
+        /// The value as written (the path, quoted).
+        value: String,
+        /// What is wrong, naming the file as read and the line where there is one.
+        message: String,
+    },
     /// Keys that are valid one by one but not together: `[table] message`.
     Inconsistent {
         /// Key path of the table, empty at the top level.
@@ -110,6 +122,17 @@ impl SpecError {
         }
     }
 
+    /// The file named by `key = value` of `table` cannot be used, as `message` says.
+    #[must_use]
+    pub fn file(table: &str, key: &str, value: impl fmt::Display, message: impl Into<String>) -> Self {
+        Self::File {
+            table: table.to_owned(),
+            key: key.to_owned(),
+            value: value.to_string(),
+            message: message.into(),
+        }
+    }
+
     /// Keys of `table` that do not fit together, as `message` says.
     #[must_use]
     pub fn inconsistent(table: &str, message: impl Into<String>) -> Self {
@@ -126,6 +149,7 @@ impl SpecError {
             Self::OutOfRange { table, .. }
             | Self::Missing { table, .. }
             | Self::Unused { table, .. }
+            | Self::File { table, .. }
             | Self::Inconsistent { table, .. } => table,
         }
     }
@@ -134,7 +158,7 @@ impl SpecError {
     #[must_use]
     pub fn key(&self) -> Option<&str> {
         match self {
-            Self::OutOfRange { key, .. } => Some(key),
+            Self::OutOfRange { key, .. } | Self::File { key, .. } => Some(key),
             Self::Missing { key, .. } | Self::Unused { key, .. } => key.as_deref(),
             Self::Inconsistent { .. } => None,
         }
@@ -167,6 +191,15 @@ impl fmt::Display for SpecError {
             Self::Unused { table, key, reason } => {
                 subject(f, table, key.as_deref())?;
                 write!(f, " is not used {reason}: remove it")
+            }
+            Self::File {
+                table,
+                key,
+                value,
+                message,
+            } => {
+                subject(f, table, Some(key))?;
+                write!(f, " = {value}: {message}")
             }
             Self::Inconsistent { table, message } => {
                 subject(f, table, None)?;

@@ -162,10 +162,15 @@ impl KelvinVoigtTable {
     /// # Errors
     /// A [`SpecError`] when both `damping_ratio` and `damping_rate` are given.
     pub fn params(&self) -> Result<KelvinVoigtParams, SpecError> {
+        self.params_in(Self::PATH)
+    }
+
+    /// [`params`](Self::params), its errors naming the table at `path`.
+    fn params_in(&self, path: &str) -> Result<KelvinVoigtParams, SpecError> {
         Ok(KelvinVoigtParams {
             stiffness: Stiffness::Constant(self.stiffness),
             damping: dashpot(
-                Self::PATH,
+                path,
                 "",
                 (self.damping_ratio, self.damping_rate),
                 DEFAULT_DAMPING_RATIO,
@@ -179,13 +184,19 @@ impl KelvinVoigtTable {
     /// # Errors
     /// A [`SpecError`] naming `[law.kelvin_voigt]` and the key.
     pub fn build(&self) -> Result<KelvinVoigt, SpecError> {
-        let params = self.params()?;
+        self.build_in(Self::PATH)
+    }
+
+    /// [`build`](Self::build), its errors naming the table at `path` (the same keys serve
+    /// `[walls.kelvin_voigt]`).
+    pub(super) fn build_in(&self, path: &str) -> Result<KelvinVoigt, SpecError> {
+        let params = self.params_in(path)?;
         params
             .stiffness
             .validate()
-            .map_err(|e| SpecError::parameter(Self::PATH, e))?;
-        check_dashpot(Self::PATH, "", params.damping)?;
-        KelvinVoigt::new(params).map_err(|e| SpecError::parameter(Self::PATH, e))
+            .map_err(|e| SpecError::parameter(path, e))?;
+        check_dashpot(path, "", params.damping)?;
+        KelvinVoigt::new(params).map_err(|e| SpecError::parameter(path, e))
     }
 }
 

@@ -84,13 +84,13 @@ mod walls;
 pub use crate::law::{Law, LawVisitor};
 pub use error::SpecError;
 pub use law::{BlendTable, KelvinVoigtTable, LawKind, LawSpec, MaxwellTable, RampKind, SinteringTable};
-pub use packing::{MAX_SWEEP_WORK, MAX_SWEEPS, PackingTable, SizesKind};
+pub use packing::{DataPacking, MAX_SWEEP_WORK, MAX_SWEEPS, PackingSource, PackingTable, SizesKind};
 pub use pair::{PAIR_STIFFNESS, PairContact, PairNumerics, PairParticles, PairProcess, PairSpec, PairStudy};
 pub use scene::{
-    ChartSpec, MAX_SERIES_ROWS, MAX_SNAPSHOTS, MAX_STEPS, MaterialTable, NumericsTable, OutputTable,
-    ProcessTable, Scene, SceneSpec,
+    ChartSpec, MAX_SERIES_ROWS, MAX_SNAPSHOTS, MAX_STEPS, MaterialTable, Model, ModelKind, NumericsTable,
+    OutputTable, ProcessTable, QuasiStatic, Scene, SceneSpec,
 };
-pub use walls::{BoxTable, MotionKind, WallTable, WallsTable};
+pub use walls::{BoxTable, MotionKind, WallKelvinVoigtTable, WallLaw, WallLawKind, WallTable, WallsTable};
 
 /// Solid density of the illustrative parameter set of `docs/model.md`, kg/m^3: the default
 /// `[material] density` of a scene and `[particles] density` of a pair study.

@@ -3,16 +3,16 @@
 use super::ILLUSTRATIVE_DENSITY;
 use super::error::{SpecError, check, check_numerics};
 use super::law::LawSpec;
-use super::packing::PackingTable;
-use super::walls::{BoxTable, WallsTable};
+use super::packing::{PackingSource, PackingTable};
+use super::walls::{BoxTable, WallLaw, WallsTable};
 use crate::integrate::Integrator;
-use crate::law::Law;
+use crate::law::{Law, Ramp};
 use crate::schedule::{Schedule, ScheduleSpec};
-use crate::solver::packing::{Face, PackingSpec};
+use crate::solver::packing::Face;
 use crate::solver::{BoxServo, SolverParams, TimeStep, WallMotion};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A scene file as written: every table of `docs/scenes.md`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,19 +44,12 @@ pub struct SceneSpec {
 }
 
 /// `[material]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialTable {
-    /// `density`: solid density, kg/m^3.
-    pub density: f64,
-}
-
-impl Default for MaterialTable {
-    fn default() -> Self {
-        Self {
-            density: ILLUSTRATIVE_DENSITY,
-        }
-    }
+    /// `density`: solid density, kg/m^3; the illustrative 5900 when absent (an error with
+    /// `[packing] data`, whose file gives the densities).
+    pub density: Option<f64>,
 }
 
 /// `[process]`.
@@ -69,20 +62,25 @@ pub struct ProcessTable {
     pub temperature: Option<ScheduleSpec>,
 }
 
-/// `[numerics]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[numerics]`. A key not given takes its default: the dynamic solver's from
+/// [`SolverParams::default`], the quasi-static solver's from [`QuasiStatic::default`].
+/// The dynamic keys are errors in a scene that runs quasi-statically from the start, the
+/// quasi-static ones under `model = "dynamic"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NumericsTable {
+    /// `model`: the dynamic or the quasi-static solver; dynamic when absent.
+    pub model: Option<ModelKind>,
     /// `integrator`, by name (an unknown name is an error listing the known ones).
-    pub integrator: String,
-    /// `time_step`: a fixed step in s, 0 for the automatic step.
-    pub time_step: f64,
+    pub integrator: Option<String>,
+    /// `time_step`: a fixed step in s, 0 for the automatic step (the default).
+    pub time_step: Option<f64>,
     /// `safety_factor` of the automatic step.
-    pub safety_factor: f64,
+    pub safety_factor: Option<f64>,
     /// `max_time_step` of the automatic step, s.
-    pub max_time_step: f64,
-    /// `mass_scaling`: factor on every mass.
-    pub mass_scaling: f64,
+    pub max_time_step: Option<f64>,
+    /// `mass_scaling`: factor on every mass; 1 when absent.
+    pub mass_scaling: Option<f64>,
     /// `skin` of the neighbour list, m; `0.2 r_max` when absent.
     pub skin: Option<f64>,
     /// `energy_drift_limit`: the drift of the energy books, as a fraction of the run's energy
@@ -90,19 +88,86 @@ pub struct NumericsTable {
     /// [`DriftMonitor::DEFAULT_LIMIT`](crate::stability::DriftMonitor::DEFAULT_LIMIT) when
     /// absent.
     pub energy_drift_limit: Option<f64>,
+    /// `tolerance` of the quasi-static step control: the relative local error per step.
+    pub tolerance: Option<f64>,
+    /// `initial_step` of the quasi-static solver, s; the solver's choice when absent.
+    pub initial_step: Option<f64>,
+    /// `max_step` of the quasi-static solver, s; no bound but the output intervals when
+    /// absent.
+    pub max_step: Option<f64>,
+    /// `newton_tolerance`: the force-balance residual at which a quasi-static step's Newton
+    /// iteration stops, relative to the largest contact force.
+    pub newton_tolerance: Option<f64>,
+    /// `max_newton_iterations` of a quasi-static step before it is retried shorter.
+    pub max_newton_iterations: Option<u32>,
 }
 
-impl Default for NumericsTable {
-    /// The default integrator and the automatic step of [`SolverParams::default`].
+/// `[numerics] model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// `"dynamic"`: the bundled explicit DEM solver, inertia and all.
+    #[default]
+    Dynamic,
+    /// `"quasi-static"`: the quasi-static packing solver, every particle, servo wall and box
+    /// in force balance at the end of every step (a blend scene: from the end of its ramp).
+    QuasiStatic,
+}
+
+impl ModelKind {
+    /// The model as the file spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dynamic => "dynamic",
+            Self::QuasiStatic => "quasi-static",
+        }
+    }
+}
+
+/// How a validated scene runs.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Model {
+    /// The dynamic solver from start to end.
+    Dynamic,
+    /// The quasi-static solver, from [`QuasiStatic::from`] on (the dynamic solver before).
+    QuasiStatic(QuasiStatic),
+}
+
+/// The quasi-static model's settings, validated.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct QuasiStatic {
+    /// When the quasi-static solver takes over, s: 0 (from the start), or for a blend law the
+    /// end of its ramp (the dynamic solver runs the compaction and the blend).
+    pub from: f64,
+    /// Relative local error per step of the step control, in (0, 0.1].
+    pub tolerance: f64,
+    /// The first step, s; `None`: the solver's choice.
+    pub initial_step: Option<f64>,
+    /// The largest step, s; `None`: no bound but the output intervals.
+    pub max_step: Option<f64>,
+    /// Force-balance residual that ends a step's Newton iteration, relative, in (0, 1e-2].
+    pub newton_tolerance: f64,
+    /// Newton iterations before a step is retried shorter, 1 to 1000.
+    pub max_newton_iterations: u32,
+    /// Target mean stress of a stress-controlled periodic box, Pa (`[box] stress`).
+    pub box_stress: Option<Schedule>,
+}
+
+impl Default for QuasiStatic {
+    /// From the start; tolerance 1e-4, Newton to 1e-10 in at most 50 iterations, the
+    /// solver's own first and largest steps, a fixed box.
     fn default() -> Self {
         Self {
-            integrator: Integrator::default().name().to_owned(),
-            time_step: 0.0,
-            safety_factor: 0.5,
-            max_time_step: 1.0,
-            mass_scaling: 1.0,
-            skin: None,
-            energy_drift_limit: None,
+            from: 0.0,
+            tolerance: 1e-4,
+            initial_step: None,
+            max_step: None,
+            newton_tolerance: 1e-10,
+            max_newton_iterations: 50,
+            box_stress: None,
         }
     }
 }
@@ -155,9 +220,9 @@ pub struct ChartSpec {
 pub struct Scene {
     /// The scene's name (a directory name).
     pub name: String,
-    /// The packing to generate.
-    pub packing: PackingSpec,
-    /// Solid density, kg/m^3.
+    /// The initial packing: generated, or read from a data file.
+    pub packing: PackingSource,
+    /// Solid density of a generated packing, kg/m^3 (a data file gives its own masses).
     pub density: f64,
     /// Gravitational acceleration, m/s^2.
     pub gravity: DVec3,
@@ -167,6 +232,13 @@ pub struct Scene {
     pub box_control: Option<BoxServo>,
     /// The contact law.
     pub law: Law,
+    /// The law of the particle-wall contacts (`[walls] law`).
+    pub wall_law: WallLaw,
+    /// The solver that runs the scene (`[numerics] model`). Under a quasi-static model from
+    /// the start, the dynamic settings below are their defaults, unused, [`Scene::box_control`]
+    /// is `None` (the box target is [`QuasiStatic::box_stress`]), and a servo wall's `gain`
+    /// and `max_speed` are unused (1 and `f64::MAX`): the wall is in force balance.
+    pub model: Model,
     /// Temperature history, K.
     pub temperature: Schedule,
     /// Simulated time to run, s.
@@ -240,6 +312,16 @@ impl SceneSpec {
     /// together (a wall on a periodic axis, a key the chosen variant does not use, a missing
     /// required key).
     pub fn build(self, default_name: &str) -> Result<Scene, SpecError> {
+        self.build_in(default_name, Path::new(""))
+    }
+
+    /// [`build`](Self::build) for a scene file in the directory `base`: `[packing] data` is
+    /// read relative to it (`build` reads it relative to the working directory).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build); a [`SpecError::File`] for a data file that cannot be read,
+    /// holds no atoms, or places an atom outside the box on a non-periodic axis.
+    pub fn build_in(self, default_name: &str, base: &Path) -> Result<Scene, SpecError> {
         let name = self.name.clone().unwrap_or_else(|| default_name.to_owned());
         if name.is_empty()
             || name == "."
@@ -265,16 +347,23 @@ impl SceneSpec {
                 "finite components in m/s^2",
             ));
         }
-        let packing = self.packing.build(periodic)?;
-        let density = check(
-            "material",
-            "density",
-            self.material.density,
-            |v| v > 0.0,
-            "a finite value > 0 kg/m^3",
-        )?;
-        let walls = self.walls.build(periodic)?;
-        let box_control = self.domain.box_servo()?;
+        let packing = self.packing.build(periodic, base)?;
+        let density = match (self.material.density, &packing) {
+            (Some(_), PackingSource::Data(_)) => {
+                return Err(SpecError::unused(
+                    "material",
+                    Some("density"),
+                    "with [packing] data (the file gives the densities)",
+                ));
+            }
+            (d, _) => check(
+                "material",
+                "density",
+                d.unwrap_or(ILLUSTRATIVE_DENSITY),
+                |v| v > 0.0,
+                "a finite value > 0 kg/m^3",
+            )?,
+        };
         let end_time = check(
             "process",
             "end_time",
@@ -288,7 +377,38 @@ impl SceneSpec {
         };
         let law = self.law.build()?;
         let n = &self.numerics;
-        let integrator = Integrator::from_name(&n.integrator).ok_or_else(|| {
+        let model_kind = n.model.unwrap_or_default();
+        // When the quasi-static solver takes over: at once, or at the end of a blend's ramp.
+        let from = match (&law, model_kind) {
+            (_, ModelKind::Dynamic) => None,
+            (Law::Blend(b), _) => Some(ramp_end(b.ramp(), &temperature, end_time)?),
+            _ => Some(0.0),
+        };
+        let dynamic = from != Some(0.0);
+        let walls = self.walls.build(periodic, dynamic)?;
+        let wall_law = self.walls.wall_law(&self.law, !walls.is_empty())?;
+        let box_control = self.domain.box_servo(dynamic)?;
+        let model = match from {
+            None => {
+                forbid_keys(n.quasi_static_keys(), "with model = \"dynamic\"")?;
+                Model::Dynamic
+            }
+            Some(from) => {
+                if !dynamic {
+                    forbid_keys(
+                        n.dynamic_keys(),
+                        "with model = \"quasi-static\" from the start (a dynamic key: the \
+                         quasi-static solver has no inertia and no explicit step)",
+                    )?;
+                }
+                Model::QuasiStatic(n.quasi_static(from, end_time, self.domain.stress_schedule()?)?)
+            }
+        };
+        let integrator_name = n
+            .integrator
+            .clone()
+            .unwrap_or_else(|| Integrator::default().name().to_owned());
+        let integrator = Integrator::from_name(&integrator_name).ok_or_else(|| {
             let names: Vec<_> = Integrator::ALL
                 .iter()
                 .map(|i| format!("{:?}", i.name()))
@@ -296,27 +416,36 @@ impl SceneSpec {
             SpecError::out_of_range(
                 "numerics",
                 "integrator",
-                format!("{:?}", n.integrator),
+                format!("{integrator_name:?}"),
                 format!("one of {}", names.join(", ")),
             )
         })?;
-        check_numerics(n.time_step, n.safety_factor, n.mass_scaling)?;
+        let TimeStep::Auto {
+            safety: default_safety,
+            max: default_max,
+        } = SolverParams::default().time_step
+        else {
+            unreachable!("the solver's default step is automatic")
+        };
+        let fixed_step = n.time_step.unwrap_or(0.0);
+        let safety_factor = n.safety_factor.unwrap_or(default_safety);
+        let mass_scaling = n.mass_scaling.unwrap_or(1.0);
+        check_numerics(fixed_step, safety_factor, mass_scaling)?;
         let max = check(
             "numerics",
             "max_time_step",
-            n.max_time_step,
+            n.max_time_step.unwrap_or(default_max),
             |v| v > 0.0,
             "a finite value > 0 s",
         )?;
-        let time_step = if n.time_step > 0.0 {
-            TimeStep::Fixed(n.time_step)
+        let time_step = if fixed_step > 0.0 {
+            TimeStep::Fixed(fixed_step)
         } else {
             TimeStep::Auto {
-                safety: n.safety_factor,
+                safety: safety_factor,
                 max,
             }
         };
-        let mass_scaling = n.mass_scaling;
         let energy_drift_limit = match n.energy_drift_limit {
             None => Some(crate::stability::DriftMonitor::DEFAULT_LIMIT),
             Some(0.0) => None,
@@ -328,7 +457,7 @@ impl SceneSpec {
                 "a finite fraction > 0 of the energy scale (0: no check)",
             )?),
         };
-        let r_max = packing.sizes.max_radius();
+        let r_max = packing.max_radius();
         let skin = match n.skin {
             Some(s) => check(
                 "numerics",
@@ -360,7 +489,7 @@ impl SceneSpec {
             )?,
             None => end_time / 10.0,
         };
-        check_counts(end_time, n.time_step, series_interval, snapshot_interval)?;
+        check_counts(end_time, fixed_step, series_interval, snapshot_interval)?;
         // The automatic step never spans more than one output interval or the whole run, with
         // contacts or without (the solver bounds it further by the contacts and free flight).
         let time_step = match time_step {
@@ -385,6 +514,15 @@ impl SceneSpec {
             fixed => fixed,
         };
         let checkpoint_interval = match o.checkpoint_interval {
+            Some(_) if matches!(model, Model::QuasiStatic(_)) => {
+                return Err(SpecError::unused(
+                    "output",
+                    Some("checkpoint_interval"),
+                    "with [numerics] model = \"quasi-static\" (the quasi-static solver writes no \
+                     checkpoint: such a run cannot be resumed)",
+                ));
+            }
+            None if matches!(model, Model::QuasiStatic(_)) => 0.0,
             Some(v) => check(
                 "output",
                 "checkpoint_interval",
@@ -411,6 +549,8 @@ impl SceneSpec {
             walls,
             box_control,
             law,
+            wall_law,
+            model,
             temperature,
             end_time,
             integrator,
@@ -427,6 +567,142 @@ impl SceneSpec {
         check_chart(&scene.chart, &scene.columns())?;
         Ok(scene)
     }
+}
+
+/// The first error for a key of `keys` given (`(key, given)`), not used `why`.
+fn forbid_keys(keys: Vec<(&'static str, bool)>, why: &str) -> Result<(), SpecError> {
+    match keys.into_iter().find(|(_, given)| *given) {
+        Some((key, _)) => Err(SpecError::unused("numerics", Some(key), why)),
+        None => Ok(()),
+    }
+}
+
+impl NumericsTable {
+    /// The keys of the dynamic solver alone, and whether each is given.
+    fn dynamic_keys(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("integrator", self.integrator.is_some()),
+            ("time_step", self.time_step.is_some()),
+            ("safety_factor", self.safety_factor.is_some()),
+            ("max_time_step", self.max_time_step.is_some()),
+            ("mass_scaling", self.mass_scaling.is_some()),
+            ("energy_drift_limit", self.energy_drift_limit.is_some()),
+        ]
+    }
+
+    /// The keys of the quasi-static solver alone, and whether each is given.
+    fn quasi_static_keys(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("tolerance", self.tolerance.is_some()),
+            ("initial_step", self.initial_step.is_some()),
+            ("max_step", self.max_step.is_some()),
+            ("newton_tolerance", self.newton_tolerance.is_some()),
+            ("max_newton_iterations", self.max_newton_iterations.is_some()),
+        ]
+    }
+
+    /// The quasi-static settings, from `from` s on, for a run to `end_time`.
+    fn quasi_static(
+        &self,
+        from: f64,
+        end_time: f64,
+        box_stress: Option<Schedule>,
+    ) -> Result<QuasiStatic, SpecError> {
+        let t = "numerics";
+        let d = QuasiStatic::default();
+        let tolerance = check(
+            t,
+            "tolerance",
+            self.tolerance.unwrap_or(d.tolerance),
+            |v| v > 0.0 && v <= 0.1,
+            "a relative local error per step in (0, 0.1]",
+        )?;
+        let step = |key: &str, v: Option<f64>| {
+            v.map(|v| {
+                check(
+                    t,
+                    key,
+                    v,
+                    |v| v > 0.0 && v <= end_time,
+                    &format!("a value in (0, end_time = {end_time}] s"),
+                )
+            })
+            .transpose()
+        };
+        let initial_step = step("initial_step", self.initial_step)?;
+        let max_step = step("max_step", self.max_step)?;
+        if let (Some(first), Some(max)) = (initial_step, max_step)
+            && first > max
+        {
+            return Err(SpecError::out_of_range(
+                t,
+                "initial_step",
+                first,
+                format!("a value <= max_step = {max} s"),
+            ));
+        }
+        let newton_tolerance = check(
+            t,
+            "newton_tolerance",
+            self.newton_tolerance.unwrap_or(d.newton_tolerance),
+            |v| v > 0.0 && v <= 1e-2,
+            "a relative force-balance residual in (0, 1e-2]",
+        )?;
+        let max_newton_iterations = self.max_newton_iterations.unwrap_or(d.max_newton_iterations);
+        if !(1..=1000).contains(&max_newton_iterations) {
+            return Err(SpecError::out_of_range(
+                t,
+                "max_newton_iterations",
+                max_newton_iterations,
+                "an integer in [1, 1000]",
+            ));
+        }
+        Ok(QuasiStatic {
+            from,
+            tolerance,
+            initial_step,
+            max_step,
+            newton_tolerance,
+            max_newton_iterations,
+            box_stress,
+        })
+    }
+}
+
+/// When a blend's `ramp` is over, s, for a run to `end_time` at `temperature`: the quasi-static
+/// solver takes over there. An error when that is not before the end of the run.
+fn ramp_end(ramp: &Ramp, temperature: &Schedule, end_time: f64) -> Result<f64, SpecError> {
+    let end = match *ramp {
+        Ramp::Time { start, duration } => Some(start + duration),
+        Ramp::Temperature { start, span } => first_time_at(temperature, start + span),
+    };
+    match end {
+        Some(t) if t < end_time => Ok(t.max(0.0)),
+        _ => Err(SpecError::inconsistent(
+            "numerics",
+            format!(
+                "model = \"quasi-static\" takes over from a blend law at the end of its ramp, \
+                 which {}: the run would stay dynamic (use model = \"dynamic\", or end the ramp \
+                 earlier)",
+                match end {
+                    Some(t) => format!("is at t = {t} s, not before end_time = {end_time} s"),
+                    None => "the temperature never reaches".to_owned(),
+                }
+            ),
+        )),
+    }
+}
+
+/// The first time from 0 on at which the piecewise-linear `schedule` reaches `value`.
+fn first_time_at(schedule: &Schedule, value: f64) -> Option<f64> {
+    let points = schedule.breakpoints();
+    if schedule.value(0.0) >= value {
+        return Some(0.0);
+    }
+    points.windows(2).find_map(|w| {
+        let ((t0, v0), (t1, v1)) = (w[0], w[1]);
+        (t1 > 0.0 && v0 < value && v1 >= value).then(|| (t0 + (value - v0) / (v1 - v0) * (t1 - t0)).max(0.0))
+    })
 }
 
 /// Most steps a scene with a fixed `time_step` may ask for (`end_time / time_step`).

@@ -37,7 +37,7 @@ pub struct Identity {
     pub scene: String,
     /// The law's kind.
     pub law: String,
-    /// Hash of the validated law with every parameter (its `Debug` text).
+    /// Hash of the validated law and wall law with every parameter (their `Debug` text).
     pub law_hash: u64,
     /// Hash of the scene file's bytes.
     pub scene_hash: u64,
@@ -54,7 +54,7 @@ impl Identity {
             ),
             scene: scene.name.clone(),
             law: scene.law.name().to_owned(),
-            law_hash: fnv1a(format!("{:?}", scene.law).as_bytes()),
+            law_hash: fnv1a(format!("{:?} {:?}", scene.law, scene.wall_law).as_bytes()),
             scene_hash: fnv1a(text),
         }
     }
@@ -117,10 +117,10 @@ pub struct Progress {
 }
 
 /// The bytes of a checkpoint file.
-pub fn encode<S: Serialize>(
+pub fn encode<S: Serialize, WS: Serialize>(
     identity: &Identity,
     progress: &Progress,
-    solver: &SolverCheckpoint<S>,
+    solver: &SolverCheckpoint<S, WS>,
 ) -> anyhow::Result<Vec<u8>> {
     let mut payload = Vec::new();
     bincode::serialize_into(&mut payload, identity)?;
@@ -175,10 +175,10 @@ pub fn read_progress(path: &Path, identity: &Identity) -> anyhow::Result<Progres
 }
 
 /// The progress and solver state of the checkpoint at `path`, checked against `identity`.
-pub fn read<S: serde::de::DeserializeOwned>(
+pub fn read<S: serde::de::DeserializeOwned, WS: serde::de::DeserializeOwned>(
     path: &Path,
     identity: &Identity,
-) -> anyhow::Result<(Progress, SolverCheckpoint<S>)> {
+) -> anyhow::Result<(Progress, SolverCheckpoint<S, WS>)> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut rest = payload(&bytes, identity, path)?;
     let progress = bincode::deserialize_from(&mut rest)?;
