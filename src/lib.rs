@@ -48,6 +48,7 @@ pub mod law;
 mod ledger;
 pub mod material;
 pub mod neighbour;
+pub mod network;
 pub mod pair;
 pub mod reference;
 pub mod schedule;

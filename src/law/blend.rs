@@ -237,6 +237,50 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         self.second.prepare(step);
     }
 
+    /// `(1 - w) t_first + w t_second` of the laws' own tangents; on the step that activates
+    /// the second law, the finite difference (the activation starts it from the first law's
+    /// force, which the laws' tangents do not see).
+    fn tangent(&self, kin: &Kinematics, state: &Self::State, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return 0.0;
+        }
+        if !state.active {
+            if !self.ramp.started(step) {
+                return self.first.tangent(kin, &state.first, step);
+            }
+            return self.finite_difference_tangent(kin, state, step);
+        }
+        let w = self.ramp.weight(step);
+        let tb = self.second.tangent(kin, &state.second, step);
+        if w >= 1.0 {
+            return tb;
+        }
+        (1.0 - w) * self.first.tangent(kin, &state.first, step) + w * tb
+    }
+
+    /// Both laws start carrying `force` ([`ContactModel::activate`] of each), so the blended
+    /// total is `force` whatever the weight; the second law counts as active once its ramp
+    /// has started. What a solver that rebuilds a contact from its force (the local
+    /// extrapolation of [`crate::network`]) needs.
+    fn activate(&self, kin: &Kinematics, step: &Step, force: f64) -> (Self::State, ContactForce) {
+        let (first, fa) = self.first.activate(kin, step, force);
+        if !self.ramp.started(step) {
+            let state = BlendState {
+                first,
+                second: B::State::default(),
+                active: false,
+            };
+            return (state, fa);
+        }
+        let (second, fb) = self.second.activate(kin, step, force);
+        let state = BlendState {
+            first,
+            second,
+            active: true,
+        };
+        (state, mix(self.ramp.weight(step), &fa, &fb))
+    }
+
     fn state_step_limit(&self, force: &ContactForce) -> f64 {
         self.first
             .state_step_limit(force)

@@ -103,6 +103,18 @@ impl ContactModel for KelvinVoigt {
             dissipated_work: 0.0,
         }
     }
+
+    /// `k_n + c_n/dt` in contact, 0 where the no-tension clip holds the force at 0.
+    fn tangent(&self, kin: &Kinematics, _state: &(), step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return 0.0;
+        }
+        let (k, c) = self.coefficients(kin);
+        if self.params.no_tension && c * kin.normal_velocity < -k * kin.overlap {
+            return 0.0;
+        }
+        k + c / step.dt()
+    }
 }
 
 /// With serde a law reads and writes as its parameters, validated on reading (what it

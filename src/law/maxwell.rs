@@ -130,6 +130,48 @@ impl MaxwellScheme {
     }
 }
 
+impl MaxwellScheme {
+    /// The derivatives of [`relax`](Self::relax) `(d/d load, d/dr)` at `(force, load, r)`:
+    /// what the consistent tangent of a Maxwell branch is built from.
+    #[inline]
+    pub(crate) fn relax_derivatives(self, force: f64, load: f64, r: f64) -> (f64, f64) {
+        match self {
+            Self::ForwardEuler => (1.0, -force),
+            Self::Trapezoidal => {
+                if r.is_finite() {
+                    let q = 1.0 + 0.5 * r;
+                    (1.0 / q, (-force - 0.5 * load) / (q * q))
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            Self::BackwardEuler => {
+                let q = 1.0 + r;
+                (1.0 / q, -(force + load) / (q * q))
+            }
+            Self::Exponential => {
+                // phi = (1 - e^{-r})/r and phi' = (e^{-r} (1 + r) - 1)/r^2, by their series
+                // below r = 0.01 as in `relax` (phi' truncation r^6/5760 < 2e-16).
+                let decay = (-r).exp();
+                if r < 0.01 {
+                    let phi =
+                        1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r / 720.0))));
+                    let dphi = -0.5
+                        + r * (1.0 / 3.0
+                            - r * (1.0 / 8.0 - r * (1.0 / 30.0 - r * (1.0 / 144.0 - r / 840.0))));
+                    (phi, -force * decay + load * dphi)
+                } else if r.is_finite() {
+                    let phi = (1.0 - decay) / r;
+                    let dphi = (decay * (1.0 + r) - 1.0) / (r * r);
+                    (phi, -force * decay + load * dphi)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+        }
+    }
+}
+
 /// Per-contact state of a Maxwell branch.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -281,6 +323,22 @@ impl ContactModel for Maxwell {
             dt,
         );
         branch_force(state, parts, 0.0, k, c_e, p.viscosity / k)
+    }
+
+    /// `phi(r) (k_n + c_e/dt)`, `phi` the scheme's factor on the load `k_n (u - u_0)`.
+    fn tangent(&self, kin: &Kinematics, state: &MaxwellState, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return 0.0;
+        }
+        let p = &self.params;
+        let k = p.stiffness.at(kin);
+        let c_e = p.elastic_damping.coefficient(k, kin.effective_mass);
+        let dt = step.dt();
+        let load = k * kin.normal_velocity * dt;
+        let (phi, _) = p
+            .scheme
+            .relax_derivatives(state.force, load, dt * k / p.viscosity);
+        phi * (k + c_e / dt)
     }
 
     fn state_step_limit(&self, force: &ContactForce) -> f64 {

@@ -305,6 +305,63 @@ pub trait ContactModel: Clone + Send + Sync {
         (state, f)
     }
 
+    /// The consistent tangent of the update: `dF_total/du` (N/m) at the end of a step, for a
+    /// contact advanced from `state` (its state at the start of the step) to the kinematics
+    /// `kin`, where the rate is the step mean `v = (u - u_0)/dt`. A change `du` of the
+    /// end-of-step overlap changes the rate by `du/dt` too, so the tangent includes the rate
+    /// term: for a Kelvin-Voigt contact it is `k_n + c_n/dt`, for a Maxwell branch
+    /// `phi(r) (k_n + c_e/dt)` with `phi` the scheme's load factor. What an implicit
+    /// (quasi-static) solver's Newton iteration needs ([`crate::network`]).
+    ///
+    /// The default works for any law: a central finite difference of
+    /// [`evaluate`](Self::evaluate), each side from its own copy of `state`, with the overlap
+    /// and the rate moved together (a one-sided difference within `h` of `u = 0`, where the
+    /// force jumps). Its relative error is of order `1e-8` on smooth laws; the laws of this
+    /// crate override it analytically (property tests compare the two).
+    ///
+    /// ```
+    /// use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Step};
+    /// use sinterdem::material::{Damping, Stiffness};
+    /// let law = KelvinVoigt::new(KelvinVoigtParams {
+    ///     stiffness: Stiffness::Constant(1e4),
+    ///     damping: Damping::Coefficient(2.0),
+    ///     ..KelvinVoigtParams::default()
+    /// })?;
+    /// let step = Step::new(1e-3, 1e-3, 293.0)?;
+    /// let kin = Kinematics::new(1e-6, 1e-4, 1e-3, 1e-3, 1e-6, 1e-6);
+    /// // k_n + c_n/dt
+    /// assert!((law.tangent(&kin, &(), &step) - (1e4 + 2.0 / 1e-3)).abs() < 1e-9);
+    /// assert!((law.finite_difference_tangent(&kin, &(), &step) / 12e3 - 1.0).abs() < 1e-6);
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
+    fn tangent(&self, kin: &Kinematics, state: &Self::State, step: &Step) -> f64 {
+        self.finite_difference_tangent(kin, state, step)
+    }
+
+    /// The finite-difference tangent that is the default of [`tangent`](Self::tangent), kept
+    /// callable so that an analytic override can be checked against it.
+    fn finite_difference_tangent(&self, kin: &Kinematics, state: &Self::State, step: &Step) -> f64 {
+        let dt = step.dt();
+        let u = kin.overlap;
+        let h = (1e-6 * u.abs())
+            .max(1e-12 * kin.min_radius)
+            .max(f64::MIN_POSITIVE);
+        let at = |du: f64| {
+            let mut s = *state;
+            let k = Kinematics {
+                overlap: u + du,
+                normal_velocity: kin.normal_velocity + du / dt,
+                ..*kin
+            };
+            self.evaluate(&k, &mut s, step).total
+        };
+        if u - h > 0.0 {
+            (at(h) - at(-h)) / (2.0 * h)
+        } else {
+            (at(h) - at(0.0)) / h
+        }
+    }
+
     /// Largest time step in s for which this law's own state update stays stable, given the
     /// force it just returned: `2 tau` for a forward-Euler Maxwell branch, infinity for laws
     /// whose update is unconditionally stable. The particle integrator's own limit is

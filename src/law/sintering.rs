@@ -262,6 +262,29 @@ impl ContactModel for Sintering {
         (state, branch_force(&state, (0.0, 0.0), f_s, k, c_e, dt / r))
     }
 
+    /// `(1 + c_e/(k_n dt)) (phi k_n + (dF_M/dr) (dr/du)) - dF_s/du`: the Maxwell load factor,
+    /// the viscosity's `r ~ u^-2` through the neck law, and the driving force's `B dF_s/da`.
+    fn tangent(&self, kin: &Kinematics, state: &MaxwellState, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return 0.0;
+        }
+        let k = self.params.stiffness.at(kin);
+        let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
+        let dt = step.dt();
+        let (_, r) = self.driving_and_step_over_tau(kin, step.temperature(), dt * k);
+        let load = k * kin.normal_velocity * dt;
+        let (d_load, d_r) = self.params.scheme.relax_derivatives(state.force, load, r);
+        let rate = 1.0 + c_e / (k * dt);
+        if r == 0.0 {
+            // Past the equilibrium neck: no driving force, frozen dashpot.
+            return rate * d_load * k;
+        }
+        let u = kin.overlap;
+        let a = self.neck_radius(kin);
+        let d_driving = self.pi_gamma * self.sin_half * self.neck_kappa(kin) / (2.0 * a);
+        rate * (d_load * k - d_r * 2.0 * r / u) - d_driving
+    }
+
     fn prepare(&mut self, step: &Step) {
         let t = step.temperature();
         if t != self.prepared.0 {

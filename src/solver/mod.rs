@@ -1260,7 +1260,7 @@ fn free_flight_distance(skin: f64, radii: &[f64]) -> f64 {
 
 /// Refuses, before anything is wrapped, particles outside the box on a periodic axis and
 /// spheres at least as wide as the box.
-fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
+pub(crate) fn check_placement(p: &Particles, domain: &Domain) -> Result<(), SolverError> {
     let (lo, hi) = (domain.lo(), domain.hi());
     for axis in (0..3).filter(|&a| domain.periodic()[a]) {
         let length = hi[axis] - lo[axis];

@@ -1,0 +1,428 @@
+//! The quasi-static packing solver: no inertia, every particle in force balance at the end of
+//! every step (`docs/network.md`).
+//!
+//! A [`NetworkSolver`] advances a packing of spheres through steps set by how fast the
+//! contacts creep, not by the elastic period of a dynamic run. The unknowns of a step are the
+//! particles' velocities over the step, the velocity of every pressure-servo wall and the
+//! strain rate of a stress-controlled periodic box; each contact's force at the end of the
+//! step is what its law gives ([`ContactModel::evaluate`]) advancing the contact's state from
+//! the step's start by the approach over the step. At the end of the step every particle and
+//! servo wall is in balance and the box's mean stress equals its target. The balance is
+//! nonlinear through the laws; it is solved by Newton's method with the laws' consistent
+//! tangent ([`ContactModel::tangent`]), each Newton update by preconditioned conjugate
+//! gradients on the sparse symmetric system. The step is adaptive: step doubling estimates
+//! the local error ([`crate::step_control::StepController`]).
+//!
+//! Module layout: `assembly` (contacts, residual, operator), `linear` (the PCG solve),
+//! `newton` (one step's balance), `regularise` (what a frictionless network cannot carry),
+//! `observe` (the observers and the series record).
+//!
+//! ```
+//! use glam::DVec3;
+//! use sinterdem::network::{NetworkParams, NetworkSolver};
+//! use sinterdem::neighbour::Domain;
+//! use sinterdem::schedule::Schedule;
+//! use sinterdem::solver::Particles;
+//! use sinterdem::{Sintering, SinteringParams, KelvinVoigt, KelvinVoigtParams};
+//! // Two 10 um spheres, overlapping by 10 nm: a free sintering pair.
+//! let r = 10e-6;
+//! let x = vec![DVec3::ZERO, DVec3::new(2.0 * r - 1e-8, 0.0, 0.0)];
+//! let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![r; 2], 5900.0, 1.0)?;
+//! let mut params = NetworkParams::default();
+//! params.temperature = Schedule::temperature(1673.0)?;
+//! params.skin = 0.2 * r;
+//! let law = Sintering::new(SinteringParams::default())?;
+//! let walls = KelvinVoigt::new(KelvinVoigtParams::default())?;
+//! let mut net = NetworkSolver::new(law, walls, particles, Domain::unbounded(), vec![], params)?;
+//! net.step_until(3600.0)?;
+//! assert_eq!(net.time(), 3600.0);
+//! assert!(net.mean_neck_radius() > 1e-6); // the neck grew
+//! assert!(net.report().residual < 1e-9); // in balance
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod assembly;
+mod linear;
+mod newton;
+mod observe;
+mod par;
+mod regularise;
+
+pub use regularise::{DEFAULT_DRAG_RATIO, DEFAULT_SMALLEST_NECK};
+
+use crate::error::{ParameterError, positive};
+use crate::law::ContactModel;
+use crate::neighbour::{Domain, NeighbourError, VerletList, carry_over};
+use crate::schedule::{Schedule, ScheduleSpec};
+use crate::solver::{Particles, Solver, SolverError, Wall, WallMotion};
+use crate::step_control::StepController;
+use thiserror::Error;
+
+/// Settings of a [`NetworkSolver`]. Start from the defaults and set what differs:
+///
+/// ```
+/// use sinterdem::network::NetworkParams;
+/// let mut params = NetworkParams::default();
+/// params.tolerance = 1e-5;
+/// params.skin = 1e-6;
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct NetworkParams {
+    /// Local error per step relative to each contact's overlap, estimated by step doubling, in
+    /// `(0, 0.1]`.
+    pub tolerance: f64,
+    /// First step in s; `None` takes `1e-6` s and lets the control grow it.
+    pub initial_step: Option<f64>,
+    /// Largest step in s (`None`: no limit).
+    pub max_step: Option<f64>,
+    /// Force-balance tolerance of Newton's method: the largest out-of-balance force on a
+    /// particle or servo wall over the largest contact force, in `(0, 1e-3]`.
+    pub newton_tolerance: f64,
+    /// Newton iterations before a step is refused (and retried shorter), `>= 1`.
+    pub max_newton_iterations: u32,
+    /// Relative residual of each linear solve (inexact Newton), in `(0, 0.1]`.
+    pub linear_tolerance: f64,
+    /// Conjugate-gradient iterations per linear solve before it stops, `>= 1`.
+    pub max_linear_iterations: u32,
+    /// The drag that fixes rattlers and floppy modes, as a fraction of the mean contact
+    /// coefficient (`docs/network.md`, *Regularisation*), in `(0, 1e-3]`.
+    pub drag_ratio: f64,
+    /// Contacts are admitted to a step only when their overlap at its start is above this
+    /// fraction of their effective radius (a neck of `sqrt(kappa u)`), in `[0, 1e-2]`.
+    pub smallest_overlap: f64,
+    /// Temperature history in K.
+    pub temperature: Schedule,
+    /// Target mean stress of a stress-controlled periodic box in Pa (compression positive),
+    /// `None` for a box of fixed size. Needs every axis periodic and no walls.
+    pub box_stress: Option<Schedule>,
+    /// Neighbour-list skin in m.
+    pub skin: f64,
+}
+
+impl Default for NetworkParams {
+    /// Tolerance `1e-4`; first step `1e-6` s; no largest step; Newton to `1e-10` in at most
+    /// 30 iterations; linear solves to `1e-4` in at most 5000 iterations; drag
+    /// [`DEFAULT_DRAG_RATIO`]; smallest overlap [`DEFAULT_SMALLEST_NECK`];
+    /// 1673 K; no box control; skin 2 um.
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-4,
+            initial_step: None,
+            max_step: None,
+            newton_tolerance: 1e-10,
+            max_newton_iterations: 30,
+            linear_tolerance: 1e-4,
+            max_linear_iterations: 5000,
+            drag_ratio: DEFAULT_DRAG_RATIO,
+            smallest_overlap: DEFAULT_SMALLEST_NECK,
+            temperature: Schedule::try_from(ScheduleSpec::Constant(1673.0))
+                .expect("a finite constant is a valid schedule"),
+            box_stress: None,
+            skin: 2e-6,
+        }
+    }
+}
+
+impl NetworkParams {
+    /// Checks every setting.
+    ///
+    /// # Errors
+    /// A [`ParameterError`] naming the first setting out of range, its value and the range.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        let within = |name: &'static str, v: f64, lo: f64, hi: f64, open_lo: bool, expected: &'static str| {
+            let ok = v.is_finite() && v <= hi && if open_lo { v > lo } else { v >= lo };
+            if ok {
+                Ok(())
+            } else {
+                Err(ParameterError::new(name, v, expected))
+            }
+        };
+        within("tolerance", self.tolerance, 0.0, 0.1, true, "a value in (0, 0.1]")?;
+        if let Some(dt) = self.initial_step {
+            positive("initial_step", dt, "a finite value > 0 s")?;
+        }
+        if let Some(dt) = self.max_step {
+            positive("max_step", dt, "a finite value > 0 s")?;
+        }
+        within(
+            "newton_tolerance",
+            self.newton_tolerance,
+            0.0,
+            1e-3,
+            true,
+            "a value in (0, 1e-3]",
+        )?;
+        if self.max_newton_iterations == 0 {
+            return Err(ParameterError::new(
+                "max_newton_iterations",
+                0.0,
+                "an integer >= 1",
+            ));
+        }
+        within(
+            "linear_tolerance",
+            self.linear_tolerance,
+            0.0,
+            0.1,
+            true,
+            "a value in (0, 0.1]",
+        )?;
+        if self.max_linear_iterations == 0 {
+            return Err(ParameterError::new(
+                "max_linear_iterations",
+                0.0,
+                "an integer >= 1",
+            ));
+        }
+        within(
+            "drag_ratio",
+            self.drag_ratio,
+            0.0,
+            1e-3,
+            true,
+            "a value in (0, 1e-3]",
+        )?;
+        within(
+            "smallest_overlap",
+            self.smallest_overlap,
+            0.0,
+            1e-2,
+            false,
+            "a value in [0, 1e-2]",
+        )?;
+        positive("skin", self.skin, "a finite value > 0 m").map(drop)
+    }
+}
+
+/// What the last accepted step took: the figures of the quasi-static columns of the series.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Largest out-of-balance force on a particle or servo wall at the end of the step, over
+    /// the largest contact force (dimensionless).
+    pub residual: f64,
+    /// `|mean stress - target|` of a stress-controlled box at the end of the step, Pa (0
+    /// without one).
+    pub stress_error: f64,
+    /// Newton iterations of the step (its three solves: the full step and two half steps).
+    pub newton_iterations: u32,
+    /// Conjugate-gradient iterations of the step, summed over its Newton iterations.
+    pub linear_iterations: u64,
+    /// Steps refused before this one was accepted (error too large, or no balance found).
+    pub rejected: u32,
+    /// The error estimate over the tolerance of the accepted step (`<= 1`).
+    pub error: f64,
+    /// Wall time of the contact evaluations (law and tangent) of the step, s.
+    pub contact_seconds: f64,
+    /// Wall time of the assembly (residual, preconditioner) of the step, s.
+    pub assembly_seconds: f64,
+    /// Wall time of the linear solves of the step, s.
+    pub solve_seconds: f64,
+}
+
+/// Why a [`NetworkSolver`] stopped.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NetworkError {
+    /// A setting was out of range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The neighbour search refused the configuration.
+    #[error(transparent)]
+    Neighbour(#[from] NeighbourError),
+    /// The particles, domain or walls were refused (the same checks as the dynamic solver's).
+    #[error(transparent)]
+    Setup(#[from] SolverError),
+    /// No step, down to the round-off of the time, found a balance within the tolerance.
+    #[error("no force balance at t = {time:e} s (step {dt:e} s): {reason}")]
+    NoBalance {
+        /// Time at the start of the refused step, s.
+        time: f64,
+        /// The last step tried, s.
+        dt: f64,
+        /// What failed last.
+        reason: &'static str,
+    },
+}
+
+/// The quasi-static packing solver, generic over the contact law `L` of the particle pairs
+/// and the law `W` of the particle-wall contacts (by default the same law).
+///
+/// See the [module documentation](self) for the step and an example.
+#[derive(Debug, Clone)]
+pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
+    law: L,
+    wall_law: W,
+    particles: Particles,
+    domain: Domain,
+    walls: Vec<Wall>,
+    params: NetworkParams,
+    list: VerletList,
+    states: Vec<L::State>,
+    /// Per wall, one state per particle.
+    wall_states: Vec<Vec<W::State>>,
+    time: f64,
+    dt: f64,
+    steps: u64,
+    strain_rate: f64,
+    controller: StepController,
+    report: StepReport,
+    stats: observe::Stats,
+    /// Velocities over the last step, the Newton predictor of the next (m/s), per particle,
+    /// and of the border unknowns (servo walls m/s, the box 1/s).
+    velocity_border: Vec<f64>,
+}
+
+impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
+    /// A solver for `particles` in `domain` between `walls`, pairs evaluated with `law`,
+    /// particle-wall contacts with `wall_law`. Every contact starts from a fresh state
+    /// ([`ContactModel::State::default`]); the particles keep the order given.
+    ///
+    /// Walls: [`WallMotion::Fixed`] and [`WallMotion::Velocity`] move as prescribed; a
+    /// [`WallMotion::Servo`] is an unknown of the step, held so that the particles push on it
+    /// with exactly `pressure(t)` times its area (its `gain` and `max_speed` are not used).
+    ///
+    /// # Errors
+    /// [`NetworkError::Parameter`] for invalid settings, [`NetworkError::Setup`] for particles
+    /// outside a periodic box or wider than it, [`NetworkError::Neighbour`] when the neighbour
+    /// search refuses them.
+    pub fn new(
+        law: L,
+        wall_law: W,
+        particles: Particles,
+        domain: Domain,
+        walls: Vec<Wall>,
+        params: NetworkParams,
+    ) -> Result<Self, NetworkError> {
+        params.validate()?;
+        if params.box_stress.is_some() {
+            if domain.periodic() != [true; 3] {
+                return Err(ParameterError::new(
+                    "box_stress periodic axes",
+                    domain.periodic().iter().filter(|p| **p).count() as f64,
+                    "3: a stress-controlled box needs every axis periodic",
+                )
+                .into());
+            }
+            if !walls.is_empty() {
+                return Err(ParameterError::new(
+                    "box_stress walls",
+                    walls.len() as f64,
+                    "0: a stress-controlled box and walls are not combined",
+                )
+                .into());
+            }
+        }
+        crate::solver::check_placement(&particles, &domain)?;
+        let n = particles.len();
+        let list = VerletList::new(params.skin)?;
+        let dt = params.initial_step.unwrap_or(1e-6);
+        let dt = params.max_step.map_or(dt, |m| dt.min(m));
+        let borders = walls
+            .iter()
+            .filter(|w| matches!(w.motion, WallMotion::Servo { .. }))
+            .count()
+            + usize::from(params.box_stress.is_some());
+        let mut solver = Self {
+            law,
+            wall_law,
+            wall_states: vec![vec![W::State::default(); n]; walls.len()],
+            particles,
+            domain,
+            walls,
+            params,
+            list,
+            states: Vec::new(),
+            time: 0.0,
+            dt,
+            steps: 0,
+            strain_rate: 0.0,
+            controller: StepController::new(1),
+            report: StepReport::default(),
+            stats: observe::Stats::default(),
+            velocity_border: vec![0.0; borders],
+        };
+        for v in &mut solver.particles.velocity {
+            *v = glam::DVec3::ZERO;
+        }
+        solver.rebuild()?;
+        solver.refresh_stats();
+        Ok(solver)
+    }
+
+    /// Hands a dynamic run over: its particles (in its order, ids carried), box and walls,
+    /// its pair contacts WITH their states, its time and step count. The wall contacts start
+    /// from fresh states of `wall_law` (the dynamic solver's wall states belong to its own
+    /// law). The temperature and box settings are `params`'s.
+    ///
+    /// # Errors
+    /// As [`NetworkSolver::new`].
+    pub fn from_dynamic(
+        solver: &Solver<L>,
+        wall_law: W,
+        params: NetworkParams,
+    ) -> Result<Self, NetworkError> {
+        let mut net = Self::new(
+            solver.law().clone(),
+            wall_law,
+            solver.particles().clone(),
+            *solver.domain(),
+            solver.walls().to_vec(),
+            params,
+        )?;
+        let mut states = Vec::new();
+        carry_over(
+            solver.neighbour_list().pairs(),
+            solver.states(),
+            net.list.pairs(),
+            &mut states,
+            L::State::default(),
+        )?;
+        net.states = states;
+        net.time = solver.time();
+        net.steps = solver.steps();
+        net.refresh_stats();
+        Ok(net)
+    }
+
+    /// Takes one accepted adaptive step (retrying shorter steps as the error control or the
+    /// balance asks).
+    ///
+    /// # Errors
+    /// [`NetworkError::NoBalance`] when no step down to the round-off of the time is accepted.
+    pub fn step(&mut self) -> Result<(), NetworkError> {
+        self.advance(f64::INFINITY)
+    }
+
+    /// Steps until the time is exactly `t` (s); nothing happens for `t <= time()`.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step); a non-finite `t` is a [`NetworkError::Parameter`].
+    pub fn step_until(&mut self, t: f64) -> Result<(), NetworkError> {
+        if !t.is_finite() {
+            return Err(ParameterError::new("end time", t, "a finite value in s").into());
+        }
+        while self.time < t {
+            self.advance(t)?;
+        }
+        Ok(())
+    }
+
+    /// Rebuilds the neighbour list and carries the pair states over to it.
+    fn rebuild(&mut self) -> Result<(), NetworkError> {
+        for x in &mut self.particles.position {
+            *x = self.domain.wrap(*x);
+        }
+        self.list
+            .build(&self.domain, &self.particles.position, &self.particles.radius)?;
+        let mut states = Vec::new();
+        carry_over(
+            self.list.previous(),
+            &self.states,
+            self.list.pairs(),
+            &mut states,
+            L::State::default(),
+        )?;
+        self.states = states;
+        Ok(())
+    }
+}

@@ -1,0 +1,424 @@
+//! One step: Newton's method on the force balance at the end of the step, and the adaptive
+//! step (step doubling) around it.
+
+use super::assembly::{self, Contact, ContactSet, Linear, Loads, Operator, Partner, Vector};
+use super::{NetworkError, NetworkSolver, linear, par, regularise};
+use crate::law::{ContactModel, Step};
+use crate::neighbour::Domain;
+use crate::solver::WallMotion;
+use glam::DVec3;
+use std::time::Instant;
+
+/// A converged step: the unknowns and the contacts' linearisation there.
+pub(super) struct Solution {
+    pub set: ContactSet,
+    pub lin: Vec<Linear>,
+    pub z: Vector,
+    pub step: Step,
+    pub newton: u32,
+    pub linear: u64,
+    pub residual: f64,
+    pub stress_error: f64,
+    pub times: [f64; 3],
+}
+
+/// Why a step's balance was not found.
+pub(super) type Failure = (&'static str, u32, u64);
+
+impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
+    /// The contacts admitted to a step from the current configuration.
+    pub(super) fn contact_set(&self, dt: f64) -> ContactSet {
+        let p = &self.particles;
+        let pairs = self.list.pairs();
+        let mut contacts = Vec::new();
+        let floor = self.params.smallest_overlap;
+        for (k, pair) in pairs.iter().enumerate() {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            let d0 = p.position[j] + self.domain.shift(pair.image) - p.position[i];
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let u0 = ri + rj - d0.length();
+            if u0 > floor * (ri * rj / (ri + rj)) {
+                contacts.push(Contact {
+                    i: pair.i,
+                    partner: Partner::Particle {
+                        j: pair.j,
+                        pair: k as u32,
+                    },
+                    d0,
+                    u0,
+                    r_i: ri,
+                    r_j: rj,
+                    m_i: p.mass[i],
+                    m_j: p.mass[j],
+                    prescribed: 0.0,
+                });
+            }
+        }
+        let mut border = 0u32;
+        for (w, wall) in self.walls.iter().enumerate() {
+            let (b, prescribed) = match wall.motion {
+                WallMotion::Servo { .. } => {
+                    border += 1;
+                    (border - 1, 0.0)
+                }
+                WallMotion::Fixed => (u32::MAX, 0.0),
+                WallMotion::Velocity(v) => (u32::MAX, v * dt),
+            };
+            for i in 0..p.len() {
+                let u0 = p.radius[i] - (p.position[i] - wall.point).dot(wall.normal);
+                if u0 > floor * p.radius[i] {
+                    contacts.push(Contact {
+                        i: i as u32,
+                        partner: Partner::Wall {
+                            wall: w as u32,
+                            border: b,
+                        },
+                        d0: wall.normal,
+                        u0,
+                        r_i: p.radius[i],
+                        r_j: f64::INFINITY,
+                        m_i: p.mass[i],
+                        m_j: f64::INFINITY,
+                        prescribed,
+                    });
+                }
+            }
+        }
+        let with_box = self.params.box_stress.is_some();
+        let ell = if with_box {
+            let [s, c] = par::sum(contacts.len(), |k| [contacts[k].d0.length(), 1.0]);
+            if c > 0.0 { s / c } else { 1.0 }
+        } else {
+            1.0
+        };
+        ContactSet::new(contacts, p.len(), border as usize, with_box, ell)
+    }
+
+    /// Newton's method for the balance at the end of a step of `dt` from the current
+    /// configuration, starting from the unknowns `z`.
+    pub(super) fn solve(&self, dt: f64, mut z: Vector) -> Result<Solution, Failure> {
+        let t1 = self.time + dt;
+        let step =
+            Step::new(dt, t1, self.params.temperature.value(t1)).map_err(|_| ("invalid step", 0, 0))?;
+        let mut law = self.law.clone();
+        law.prepare(&step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&step);
+        let set = self.contact_set(dt);
+        let n = self.particles.len();
+        let borders = set.borders();
+        if z.p.len() != n || z.b.len() != borders {
+            z = Vector::zeros(n, borders);
+        }
+        let wall_targets: Vec<f64> = self
+            .walls
+            .iter()
+            .filter_map(|w| match &w.motion {
+                WallMotion::Servo { pressure, .. } => Some(pressure.value(t1) * w.area),
+                _ => None,
+            })
+            .collect();
+        let sigma = self.params.box_stress.as_ref().map_or(0.0, |s| s.value(t1));
+        let volume0 = self.volume_of(&self.domain);
+        let stress_tolerance = 1e-9 * sigma.abs().max(1.0);
+        let r_min = self
+            .particles
+            .radius
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let (mut lin, mut g, mut dz) = (Vec::new(), Vector::default(), Vector::default());
+        let mut drag = None;
+        let (mut newton, mut linear_its) = (0u32, 0u64);
+        let mut times = [0.0; 3];
+        loop {
+            let clock = Instant::now();
+            assembly::evaluate(
+                &law,
+                &wall_law,
+                &set,
+                &self.states,
+                &self.wall_states,
+                &z,
+                &step,
+                &mut lin,
+            );
+            times[0] += clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let drag = *drag.get_or_insert_with(|| {
+                let [s, c] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
+                regularise::drag(self.params.drag_ratio, if c > 0.0 { s / c } else { 0.0 })
+            });
+            let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
+            let volume = volume0 * (1.0 + strain).powi(3);
+            let loads = Loads {
+                drag,
+                wall_targets: &wall_targets,
+                box_target: 3.0 * volume * sigma,
+            };
+            assembly::residual(&set, &lin, &z, &loads, &mut g);
+            let force_scale = par::max(lin.len(), |k| {
+                let f = &lin[k].force;
+                f.total
+                    .abs()
+                    .max(f.driving.abs())
+                    .max(f.viscous.abs())
+                    .max(f.elastic.abs())
+            })
+            .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
+            .max(f64::MIN_POSITIVE);
+            let box_b = set.box_border;
+            let worst = par::max(n, |i| g.p[i].length()).max(
+                (0..borders)
+                    .filter(|&b| Some(b) != box_b)
+                    .fold(0.0, |m: f64, b| m.max(g.b[b].abs())),
+            );
+            let residual = worst / force_scale;
+            let stress_error = box_b.map_or(0.0, |b| (g.b[b] * set.ell / (3.0 * volume)).abs());
+            times[1] += clock.elapsed().as_secs_f64();
+            if !(residual.is_finite() && stress_error.is_finite()) {
+                return Err(("a force or the residual is not finite", newton, linear_its));
+            }
+            if residual <= self.params.newton_tolerance && stress_error <= stress_tolerance {
+                return Ok(Solution {
+                    set,
+                    lin,
+                    z,
+                    step,
+                    newton,
+                    linear: linear_its,
+                    residual,
+                    stress_error,
+                    times,
+                });
+            }
+            if newton >= self.params.max_newton_iterations {
+                return Err(("Newton's method did not converge", newton, linear_its));
+            }
+            newton += 1;
+            let clock = Instant::now();
+            let mut op = Operator::new(&set, &lin, drag, 0.0);
+            times[1] += clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let solved = linear::pcg(
+                &mut op,
+                &g,
+                &mut dz,
+                self.params.linear_tolerance,
+                self.params.max_linear_iterations,
+            );
+            times[2] += clock.elapsed().as_secs_f64();
+            linear_its += u64::from(solved.iterations);
+            // Limit the update: no overlap moves by more than a tenth of the smallest radius.
+            let du = par::max(lin.len(), |k| {
+                set.contacts[k].gradient_dot(&lin[k], &dz, &set).abs()
+            });
+            if !du.is_finite() {
+                return Err(("the linear solve gave a non-finite update", newton, linear_its));
+            }
+            let alpha = if du > 0.1 * r_min { 0.1 * r_min / du } else { 1.0 };
+            z.axpy(alpha, &dz);
+        }
+    }
+
+    /// Volume of the periodic box, m^3 (`INFINITY` if some axis is not periodic).
+    pub(super) fn volume_of(&self, domain: &Domain) -> f64 {
+        if domain.periodic() == [true; 3] {
+            domain.period().element_product()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Moves the configuration to the end of the converged step `sol`.
+    pub(super) fn apply(&mut self, sol: &Solution) {
+        let dt = sol.step.dt();
+        let mut law = self.law.clone();
+        law.prepare(&sol.step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&sol.step);
+        assembly::advanced_states(
+            &law,
+            &wall_law,
+            &sol.set,
+            &mut self.states,
+            &mut self.wall_states,
+            &sol.z,
+            &sol.step,
+        );
+        let strain = sol.set.box_border.map_or(0.0, |b| sol.z.b[b] / sol.set.ell);
+        let lo = self.domain.lo();
+        let scale = 1.0 + strain;
+        for (i, x) in self.particles.position.iter_mut().enumerate() {
+            let dx = sol.z.p[i];
+            *x = if sol.set.box_border.is_some() {
+                lo + scale * (*x - lo) + dx
+            } else {
+                *x + dx
+            };
+            self.particles.velocity[i] = dx / dt;
+        }
+        if sol.set.box_border.is_some() {
+            let hi = lo + scale * (self.domain.hi() - lo);
+            if let Ok(d) = Domain::new(lo, hi, self.domain.periodic()) {
+                self.domain = d;
+            }
+        }
+        self.strain_rate = strain / dt;
+        let mut border = 0;
+        let mut wall_force = vec![DVec3::ZERO; self.walls.len()];
+        for (c, l) in sol.set.contacts.iter().zip(&sol.lin) {
+            if let Partner::Wall { wall, .. } = c.partner {
+                wall_force[wall as usize] -= l.force.total * l.normal;
+            }
+        }
+        for (w, wall) in self.walls.iter_mut().enumerate() {
+            let ds = match wall.motion {
+                WallMotion::Servo { .. } => {
+                    border += 1;
+                    sol.z.b[border - 1]
+                }
+                WallMotion::Fixed => 0.0,
+                WallMotion::Velocity(v) => v * dt,
+            };
+            wall.speed = ds / dt;
+            wall.point += wall.normal * ds;
+            wall.force = wall_force[w];
+        }
+        for (v, b) in self.velocity_border.iter_mut().zip(&sol.z.b) {
+            *v = b / dt;
+        }
+        // The contact forces on each particle (the drag apart): the balance's remainder.
+        let set = &sol.set;
+        let lin = &sol.lin;
+        par::for_each_chunk(&mut self.particles.force, |start, chunk| {
+            for (k, f) in chunk.iter_mut().enumerate() {
+                let i = start + k;
+                let mut s = DVec3::ZERO;
+                for &(c, end) in &set.incident[set.offsets[i] as usize..set.offsets[i + 1] as usize] {
+                    let contact = &set.contacts[c as usize];
+                    s -= lin[c as usize].force.total * contact.particle_gradient(&lin[c as usize], end);
+                }
+                *f = s;
+            }
+        });
+        self.time = sol.step.time();
+        self.stats = self.stats_of(sol);
+    }
+
+    /// Takes one accepted step, ending at most at `t_limit`.
+    pub(super) fn advance(&mut self, t_limit: f64) -> Result<(), NetworkError> {
+        let mut rejected = 0u32;
+        let (mut newton, mut linear_its) = (0u32, 0u64);
+        let mut times = [0.0; 3];
+        let mut reason = "";
+        loop {
+            let mut dt = self.dt;
+            if let Some(m) = self.params.max_step {
+                dt = dt.min(m);
+            }
+            let last = self.time + dt >= t_limit;
+            if last {
+                dt = t_limit - self.time;
+            }
+            if !(dt > 4.0 * f64::EPSILON * self.time.abs().max(f64::MIN_POSITIVE)) || rejected > 200 {
+                return Err(NetworkError::NoBalance {
+                    time: self.time,
+                    dt,
+                    reason: if reason.is_empty() {
+                        "the step fell below the round-off of the time"
+                    } else {
+                        reason
+                    },
+                });
+            }
+            let predictor = |h: f64| Vector {
+                p: self.particles.velocity.iter().map(|v| *v * h).collect(),
+                b: self.velocity_border.iter().map(|v| v * h).collect(),
+            };
+            let outcome = self.solve(dt, predictor(dt)).and_then(|big| {
+                let half = self.solve(0.5 * dt, predictor(0.5 * dt))?;
+                let mut mid = self.clone();
+                mid.apply(&half);
+                let two = mid.solve(0.5 * dt, half.z.clone())?;
+                Ok((big, half, mid, two))
+            });
+            let (big, half, mut mid, two) = match outcome {
+                Ok(o) => o,
+                Err((why, nw, li)) => {
+                    reason = why;
+                    newton += nw;
+                    linear_its += li;
+                    rejected += 1;
+                    self.dt = 0.25 * dt;
+                    continue;
+                }
+            };
+            for s in [&big, &half, &two] {
+                newton += s.newton;
+                linear_its += s.linear;
+                for q in 0..3 {
+                    times[q] += s.times[q];
+                }
+            }
+            let err = self.error_estimate(&big, &two);
+            let (accepted, next) = self.controller.next(err, dt);
+            if !accepted {
+                rejected += 1;
+                reason = "the error estimate stayed above the tolerance";
+                self.dt = next;
+                continue;
+            }
+            mid.apply(&two);
+            mid.steps += 1;
+            mid.dt = if last && next < self.dt {
+                self.dt.max(next)
+            } else {
+                next
+            };
+            mid.report = super::StepReport {
+                residual: two.residual,
+                stress_error: two.stress_error,
+                newton_iterations: newton,
+                linear_iterations: linear_its,
+                rejected,
+                error: err,
+                contact_seconds: times[0],
+                assembly_seconds: times[1],
+                solve_seconds: times[2],
+            };
+            if mid.list.needs_rebuild(&mid.domain, &mid.particles.position) {
+                mid.rebuild()?;
+            }
+            *self = mid;
+            return Ok(());
+        }
+    }
+
+    /// The step-doubling estimate over the tolerance: the largest difference of a contact's
+    /// end-of-step overlap between the full step and the two half steps, relative to the
+    /// overlap (at least a hundredth of the mean overlap).
+    fn error_estimate(&self, big: &Solution, two: &Solution) -> f64 {
+        // Contacts by key: the pair index, or (wall, particle) after the pairs.
+        let pairs = self.list.pairs().len();
+        let n = self.particles.len();
+        let key = |c: &Contact| match c.partner {
+            Partner::Particle { pair, .. } => pair as usize,
+            Partner::Wall { wall, .. } => pairs + wall as usize * n + c.i as usize,
+        };
+        let mut of_big = std::collections::HashMap::with_capacity(big.set.contacts.len());
+        for (c, l) in big.set.contacts.iter().zip(&big.lin) {
+            of_big.insert(key(c), l.overlap);
+        }
+        let [sum, count] = par::sum(two.lin.len(), |k| [two.lin[k].overlap.abs(), 1.0]);
+        let floor = if count > 0.0 { 0.01 * sum / count } else { 0.0 };
+        let mut err: f64 = 0.0;
+        for (c, l) in two.set.contacts.iter().zip(&two.lin) {
+            if let Some(&ub) = of_big.get(&key(c)) {
+                let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
+                err = err.max((l.overlap - ub).abs() / scale);
+            }
+        }
+        err / self.params.tolerance
+    }
+}
