@@ -17,6 +17,7 @@
 
 mod checkpoint;
 pub(crate) mod files;
+mod quasi;
 
 use crate::chart;
 use crate::failure::{Failure, input};
@@ -26,10 +27,12 @@ use anyhow::{Context as _, anyhow};
 use checkpoint::{Identity, Progress};
 use files::{Lock, write_atomic};
 use sinterdem::ContactModel;
+use sinterdem::neighbour::Domain;
 use sinterdem::solver::Solver;
 use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
-use sinterdem::spec::{LawVisitor, PackingSource, Scene, SceneSpec, WallLaw};
+use sinterdem::solver::{Particles, Wall};
+use sinterdem::spec::{LawVisitor, Model, PackingSource, Scene, SceneSpec, WallLaw};
 use std::fs::File;
 use std::io::{BufWriter, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -70,6 +73,8 @@ struct Summary {
     dt_range: (f64, f64),
     records: Vec<SeriesRecord>,
     snapshots: usize,
+    /// The quasi-static solver's totals, for a quasi-static run.
+    quasi_static: Option<quasi::Totals>,
     stop: Stop,
 }
 
@@ -118,10 +123,14 @@ impl Outputs<'_> {
         move |e| anyhow::Error::new(e).context(format!("writing under {dir}"))
     }
 
-    /// Appends a row, flushed whole to the file.
+    /// Appends a row of the dynamic solver, flushed whole to the file.
     fn record<L: ContactModel, W: ContactModel>(&mut self, solver: &Solver<L, W>) -> anyhow::Result<()> {
+        self.record_row(SeriesRecord::of(solver))
+    }
+
+    /// Appends the row `r`, flushed whole to the file.
+    fn record_row(&mut self, r: SeriesRecord) -> anyhow::Result<()> {
         let io = self.io();
-        let r = SeriesRecord::of(solver);
         self.series.write(&r).map_err(&io)?;
         self.series.flush().map_err(&io)?;
         self.progress.records.push(r);
@@ -131,11 +140,16 @@ impl Outputs<'_> {
     /// Writes the next snapshot, then the PVD that lists it.
     fn snapshot<L: ContactModel, W: ContactModel>(&mut self, solver: &Solver<L, W>) -> anyhow::Result<()> {
         let io = self.io();
-        let file = files::snapshot_name(self.progress.snapshots.len());
         let mut bytes = Vec::new();
         write_vtu(&mut bytes, solver).map_err(io)?;
-        write_atomic(self.dir, &file, &bytes)?;
-        self.progress.snapshots.push((solver.time(), file));
+        self.snapshot_bytes(solver.time(), &bytes)
+    }
+
+    /// Writes the next snapshot, the VTU `bytes` of time `t`, then the PVD that lists it.
+    fn snapshot_bytes(&mut self, t: f64, bytes: &[u8]) -> anyhow::Result<()> {
+        let file = files::snapshot_name(self.progress.snapshots.len());
+        write_atomic(self.dir, &file, bytes)?;
+        self.progress.snapshots.push((t, file));
         write_pvd_file(self.dir, &self.progress.snapshots)
     }
 
@@ -174,6 +188,21 @@ fn start<'a, L: ContactModel, W: ContactModel>(
     law: L,
     wall_law: W,
 ) -> anyhow::Result<(Solver<L, W>, Outputs<'a>)> {
+    let (particles, domain, walls) = initial_state(ctx)?;
+    let solver = Solver::with_wall_law(law, wall_law, particles, domain, walls, ctx.scene.solver_params())?;
+    let mut out = new_outputs(ctx)?;
+    out.record(&solver)?;
+    if ctx.scene.snapshot_interval > 0.0 {
+        out.snapshot(&solver)?;
+    }
+    if ctx.scene.checkpoint_interval > 0.0 {
+        out.checkpoint(&solver, false)?;
+    }
+    Ok((solver, out))
+}
+
+/// The spheres, box and walls the scene starts from.
+fn initial_state(ctx: &Run<'_>) -> anyhow::Result<(Particles, Domain, Vec<Wall>)> {
     let (scene, packing) = (ctx.scene, ctx.packing);
     let particles = scene
         .packing
@@ -184,11 +213,16 @@ fn start<'a, L: ContactModel, W: ContactModel>(
         .iter()
         .map(|(face, motion)| packing.face_wall(*face, motion.clone()))
         .collect::<Result<Vec<_>, _>>()?;
-    let solver = Solver::with_wall_law(law, wall_law, particles, domain, walls, scene.solver_params())?;
+    Ok((particles, domain, walls))
+}
+
+/// A new `series.csv` (its header written) and the output schedule from the start.
+fn new_outputs<'a>(ctx: &Run<'a>) -> anyhow::Result<Outputs<'a>> {
+    let scene = ctx.scene;
     let path = ctx.dir.join(files::SERIES);
     let file = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
     let series = SeriesWriter::with_wall_names(BufWriter::new(file), &scene.wall_names())?;
-    let mut out = Outputs {
+    Ok(Outputs {
         dir: ctx.dir,
         identity: ctx.identity,
         series,
@@ -202,15 +236,7 @@ fn start<'a, L: ContactModel, W: ContactModel>(
             dt_range: (f64::INFINITY, 0.0),
             finished: false,
         },
-    };
-    out.record(&solver)?;
-    if scene.snapshot_interval > 0.0 {
-        out.snapshot(&solver)?;
-    }
-    if scene.checkpoint_interval > 0.0 {
-        out.checkpoint(&solver, false)?;
-    }
-    Ok((solver, out))
+    })
 }
 
 /// The solver and outputs of the checkpoint, the directory rolled back to it.
@@ -238,9 +264,11 @@ fn resume<'a, L: ContactModel, W: ContactModel>(
     Ok((solver, out))
 }
 
-/// The run loop, monomorphised for the scene's law.
+/// The run, monomorphised for the scene's law and wall law.
 fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> anyhow::Result<Summary> {
-    let scene = ctx.scene;
+    if let Model::QuasiStatic(q) = &ctx.scene.model {
+        return quasi::run(ctx, law, wall_law, q);
+    }
     let (mut solver, mut out) = if ctx.resume {
         resume(ctx, law, wall_law)?
     } else {
@@ -248,73 +276,14 @@ fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> 
     };
     let mut meter = Meter::new(0.0, 0.25);
     let started = Instant::now();
-    let mut stop = Stop::Finished;
-    // Stop within a small fraction of a step of the end time rather than one step past it.
-    while solver.time() < scene.end_time * (1.0 - 1e-12) {
-        let dt = solver.dt();
-        let p = &mut out.progress;
-        p.dt_range = (p.dt_range.0.min(dt), p.dt_range.1.max(dt));
-        if let Err(e) = solver.step() {
-            stop = Stop::Failed(e.into());
-            break;
-        }
-        let t = solver.time();
-        if t >= out.progress.next_series * (1.0 - 1e-12) {
-            out.record(&solver)?;
-            let next = &mut out.progress.next_series;
-            while *next <= t * (1.0 + 1e-12) {
-                *next += scene.series_interval;
-            }
-        }
-        if scene.snapshot_interval > 0.0 && t >= out.progress.next_snapshot * (1.0 - 1e-12) {
-            out.snapshot(&solver)?;
-            let next = &mut out.progress.next_snapshot;
-            while *next <= t * (1.0 + 1e-12) {
-                *next += scene.snapshot_interval;
-            }
-        }
-        if scene.checkpoint_interval > 0.0 && t >= out.progress.next_checkpoint * (1.0 - 1e-12) {
-            let next = &mut out.progress.next_checkpoint;
-            while *next <= t * (1.0 + 1e-12) {
-                *next += scene.checkpoint_interval;
-            }
-            out.checkpoint(&solver, false)?;
-        }
-        let signal = ctx.signal.load(Ordering::Relaxed);
-        if signal != 0 {
-            out.checkpoint(&solver, false)?;
-            stop = Stop::Interrupted(signal);
-            break;
-        }
-        if solver.steps() % 64 == 0 {
-            let density = solver.relative_density();
-            let frac = (t / scene.end_time).clamp(0.0, 1.0);
-            meter.show(frac, |elapsed| {
-                let left = if frac > 0.0 {
-                    elapsed * (1.0 - frac) / frac
-                } else {
-                    0.0
-                };
-                format!("t = {t:.3e} s  density {density:.4}  {elapsed:.1} s (about {left:.0} s left) ")
-            });
-        }
-    }
+    let stop = dynamic_loop(ctx, &mut solver, &mut out, &mut meter, None)?;
     let wall_seconds = started.elapsed().as_secs_f64();
     meter.done();
     if !matches!(stop, Stop::Interrupted(_)) {
-        if out
-            .progress
-            .records
-            .last()
-            .is_none_or(|r| r.step != solver.steps())
-        {
-            out.record(&solver)?;
-        }
-        let last_snapshot = out.progress.snapshots.last();
-        if scene.snapshot_interval > 0.0 && last_snapshot.is_none_or(|s| s.0 != solver.time()) {
-            out.snapshot(&solver)?;
-        }
-        write_chart(scene, &out.progress.records, ctx.dir)?;
+        finish_outputs(ctx.scene, &mut out, SeriesRecord::of(&solver), || {
+            let mut bytes = Vec::new();
+            write_vtu(&mut bytes, &solver).map(|()| bytes)
+        })?;
         if matches!(stop, Stop::Finished) {
             out.checkpoint(&solver, true)?;
         }
@@ -325,8 +294,100 @@ fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> 
         dt_range: out.progress.dt_range,
         snapshots: out.progress.snapshots.len(),
         records: out.progress.records,
+        quasi_static: None,
         stop,
     })
+}
+
+/// The last row and snapshot of a run that was not interrupted, unless the last ones written
+/// are of this moment already, and the chart. `last` is the row of now, `vtu` the snapshot's
+/// bytes.
+fn finish_outputs(
+    scene: &Scene,
+    out: &mut Outputs<'_>,
+    last: SeriesRecord,
+    vtu: impl FnOnce() -> std::io::Result<Vec<u8>>,
+) -> anyhow::Result<()> {
+    let (time, step) = (last.time, last.step);
+    if out.progress.records.last().is_none_or(|r| r.step != step) {
+        out.record_row(last)?;
+    }
+    let last_snapshot = out.progress.snapshots.last();
+    if scene.snapshot_interval > 0.0 && last_snapshot.is_none_or(|s| s.0 != time) {
+        let bytes = vtu().map_err(out.io())?;
+        out.snapshot_bytes(time, &bytes)?;
+    }
+    write_chart(scene, &out.progress.records, out.dir)
+}
+
+/// Moves the next series, snapshot or checkpoint time `next` past `t` by `interval`s.
+fn advance_past(next: &mut f64, t: f64, interval: f64) {
+    while *next <= t * (1.0 + 1e-12) {
+        *next += interval;
+    }
+}
+
+/// The dynamic solver's loop to the end of the run, or with `handover` to exactly that time
+/// (the last step shortened to land on it), writing the outputs as it goes.
+fn dynamic_loop<L: ContactModel, W: ContactModel>(
+    ctx: &Run<'_>,
+    solver: &mut Solver<L, W>,
+    out: &mut Outputs<'_>,
+    meter: &mut Meter,
+    handover: Option<f64>,
+) -> anyhow::Result<Stop> {
+    let scene = ctx.scene;
+    let until = handover.unwrap_or(scene.end_time);
+    // Stop within a small fraction of a step of the end time rather than one step past it.
+    while solver.time() < until * (1.0 - 1e-12) {
+        let dt = solver.dt();
+        let p = &mut out.progress;
+        p.dt_range = (p.dt_range.0.min(dt), p.dt_range.1.max(dt));
+        let stepped = match handover {
+            Some(t) => solver.step_until(t).map(drop),
+            None => solver.step(),
+        };
+        if let Err(e) = stepped {
+            return Ok(Stop::Failed(e.into()));
+        }
+        let t = solver.time();
+        if t >= out.progress.next_series * (1.0 - 1e-12) {
+            out.record(solver)?;
+            advance_past(&mut out.progress.next_series, t, scene.series_interval);
+        }
+        if scene.snapshot_interval > 0.0 && t >= out.progress.next_snapshot * (1.0 - 1e-12) {
+            out.snapshot(solver)?;
+            advance_past(&mut out.progress.next_snapshot, t, scene.snapshot_interval);
+        }
+        if scene.checkpoint_interval > 0.0 && t >= out.progress.next_checkpoint * (1.0 - 1e-12) {
+            advance_past(&mut out.progress.next_checkpoint, t, scene.checkpoint_interval);
+            out.checkpoint(solver, false)?;
+        }
+        let signal = ctx.signal.load(Ordering::Relaxed);
+        if signal != 0 {
+            if matches!(scene.model, Model::Dynamic) {
+                out.checkpoint(solver, false)?;
+            }
+            return Ok(Stop::Interrupted(signal));
+        }
+        if solver.steps().is_multiple_of(64) {
+            show_progress(meter, t, solver.relative_density(), scene.end_time);
+        }
+    }
+    Ok(Stop::Finished)
+}
+
+/// The progress bar at time `t`, density `density`, of a run to `end_time`.
+fn show_progress(meter: &mut Meter, t: f64, density: f64, end_time: f64) {
+    let frac = (t / end_time).clamp(0.0, 1.0);
+    meter.show(frac, |elapsed| {
+        let left = if frac > 0.0 {
+            elapsed * (1.0 - frac) / frac
+        } else {
+            0.0
+        };
+        format!("t = {t:.3e} s  density {density:.4}  {elapsed:.1} s (about {left:.0} s left) ")
+    });
 }
 
 /// Unit and scale of a series column on the chart.
@@ -451,12 +512,23 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
             last.walls[k].position - first.walls[k].position
         );
     }
-    if scene.box_control.is_some() {
+    let stress_box = match &scene.model {
+        Model::QuasiStatic(q) => q.params.box_stress.is_some(),
+        _ => scene.box_control.is_some(),
+    };
+    if stress_box {
         // Isotropic: the linear strain of the box follows from the density ratio.
         let strain = (first.relative_density / last.relative_density).cbrt() - 1.0;
         println!(
             "  box servo: linear strain {strain:.4e}, mean stress at the end {:.4e} Pa",
             last.mean_stress
+        );
+    }
+    if let Some(q) = &s.quasi_static {
+        println!(
+            "  quasi-static from t = {:.4e} s: {} steps ({} refused), {} Newton and {} linear iterations, \
+             force-balance residual at most {:.3e}",
+            q.from, q.steps, q.rejected, q.newton_iterations, q.linear_iterations, q.max_residual
         );
     }
     // The quasi-static monitor of a mass-scaled run: kinetic over elastic energy, where the
@@ -487,6 +559,12 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
 /// Loads, checks and generates the scene (bad input: exit status 2), then runs it.
 pub fn main(args: &Args) -> Result<(), Failure> {
     let scene = load(&args.file).map_err(input)?;
+    if args.resume && matches!(scene.model, Model::QuasiStatic(_)) {
+        return Err(input(anyhow!(
+            "{}: --resume: a scene with [numerics] model = \"quasi-static\" writes no checkpoint, so it cannot be resumed (run it again with --overwrite)",
+            args.file.display()
+        )));
+    }
     let t0 = Instant::now();
     let packing = scene
         .packing

@@ -356,8 +356,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     ///
     /// # Errors
     /// As [`NetworkSolver::new`].
-    pub fn from_dynamic(
-        solver: &Solver<L>,
+    pub fn from_dynamic<D: ContactModel>(
+        solver: &Solver<L, D>,
         wall_law: W,
         params: NetworkParams,
     ) -> Result<Self, NetworkError> {
@@ -402,6 +402,22 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             return Err(ParameterError::new("end time", t, "a finite value in s").into());
         }
         while self.time < t {
+            self.advance(t)?;
+        }
+        Ok(())
+    }
+
+    /// Takes one accepted adaptive step, shortened to end exactly at `t` (s) if it would pass
+    /// it; nothing happens for `t <= time()`. A runner that reads [`report`](Self::report)
+    /// after every step on the way to `t` calls this in a loop.
+    ///
+    /// # Errors
+    /// As [`step_until`](Self::step_until).
+    pub fn step_toward(&mut self, t: f64) -> Result<(), NetworkError> {
+        if !t.is_finite() {
+            return Err(ParameterError::new("end time", t, "a finite value in s").into());
+        }
+        if self.time < t {
             self.advance(t)?;
         }
         Ok(())

@@ -7,6 +7,7 @@ use super::packing::{PackingSource, PackingTable};
 use super::walls::{BoxTable, WallLaw, WallsTable};
 use crate::integrate::Integrator;
 use crate::law::{Law, Ramp};
+use crate::network::NetworkParams;
 use crate::schedule::{Schedule, ScheduleSpec};
 use crate::solver::packing::Face;
 use crate::solver::{BoxServo, SolverParams, TimeStep, WallMotion};
@@ -63,7 +64,7 @@ pub struct ProcessTable {
 }
 
 /// `[numerics]`. A key not given takes its default: the dynamic solver's from
-/// [`SolverParams::default`], the quasi-static solver's from [`QuasiStatic::default`].
+/// [`SolverParams::default`], the quasi-static solver's from [`NetworkParams::default`].
 /// The dynamic keys are errors in a scene that runs quasi-statically from the start, the
 /// quasi-static ones under `model = "dynamic"`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -88,18 +89,24 @@ pub struct NumericsTable {
     /// [`DriftMonitor::DEFAULT_LIMIT`](crate::stability::DriftMonitor::DEFAULT_LIMIT) when
     /// absent.
     pub energy_drift_limit: Option<f64>,
-    /// `tolerance` of the quasi-static step control: the relative local error per step.
+    /// `tolerance` of the quasi-static step control ([`NetworkParams::tolerance`]).
     pub tolerance: Option<f64>,
-    /// `initial_step` of the quasi-static solver, s; the solver's choice when absent.
+    /// `initial_step` of the quasi-static solver, s ([`NetworkParams::initial_step`]).
     pub initial_step: Option<f64>,
-    /// `max_step` of the quasi-static solver, s; no bound but the output intervals when
-    /// absent.
+    /// `max_step` of the quasi-static solver, s ([`NetworkParams::max_step`]).
     pub max_step: Option<f64>,
-    /// `newton_tolerance`: the force-balance residual at which a quasi-static step's Newton
-    /// iteration stops, relative to the largest contact force.
+    /// `newton_tolerance` ([`NetworkParams::newton_tolerance`]).
     pub newton_tolerance: Option<f64>,
-    /// `max_newton_iterations` of a quasi-static step before it is retried shorter.
+    /// `max_newton_iterations` ([`NetworkParams::max_newton_iterations`]).
     pub max_newton_iterations: Option<u32>,
+    /// `linear_tolerance` ([`NetworkParams::linear_tolerance`]).
+    pub linear_tolerance: Option<f64>,
+    /// `max_linear_iterations` ([`NetworkParams::max_linear_iterations`]).
+    pub max_linear_iterations: Option<u32>,
+    /// `drag_ratio` ([`NetworkParams::drag_ratio`]).
+    pub drag_ratio: Option<f64>,
+    /// `smallest_overlap` ([`NetworkParams::smallest_overlap`]).
+    pub smallest_overlap: Option<f64>,
 }
 
 /// `[numerics] model`.
@@ -142,34 +149,9 @@ pub struct QuasiStatic {
     /// When the quasi-static solver takes over, s: 0 (from the start), or for a blend law the
     /// end of its ramp (the dynamic solver runs the compaction and the blend).
     pub from: f64,
-    /// Relative local error per step of the step control, in (0, 0.1].
-    pub tolerance: f64,
-    /// The first step, s; `None`: the solver's choice.
-    pub initial_step: Option<f64>,
-    /// The largest step, s; `None`: no bound but the output intervals.
-    pub max_step: Option<f64>,
-    /// Force-balance residual that ends a step's Newton iteration, relative, in (0, 1e-2].
-    pub newton_tolerance: f64,
-    /// Newton iterations before a step is retried shorter, 1 to 1000.
-    pub max_newton_iterations: u32,
-    /// Target mean stress of a stress-controlled periodic box, Pa (`[box] stress`).
-    pub box_stress: Option<Schedule>,
-}
-
-impl Default for QuasiStatic {
-    /// From the start; tolerance 1e-4, Newton to 1e-10 in at most 50 iterations, the
-    /// solver's own first and largest steps, a fixed box.
-    fn default() -> Self {
-        Self {
-            from: 0.0,
-            tolerance: 1e-4,
-            initial_step: None,
-            max_step: None,
-            newton_tolerance: 1e-10,
-            max_newton_iterations: 50,
-            box_stress: None,
-        }
-    }
+    /// The solver's settings: the `[numerics]` keys, the temperature, the skin and the box's
+    /// target stress (`[box] stress`) filled in.
+    pub params: NetworkParams,
 }
 
 /// `[output]`.
@@ -388,22 +370,15 @@ impl SceneSpec {
         let walls = self.walls.build(periodic, dynamic)?;
         let wall_law = self.walls.wall_law(&self.law, !walls.is_empty())?;
         let box_control = self.domain.box_servo(dynamic)?;
-        let model = match from {
-            None => {
-                forbid_keys(n.quasi_static_keys(), "with model = \"dynamic\"")?;
-                Model::Dynamic
-            }
-            Some(from) => {
-                if !dynamic {
-                    forbid_keys(
-                        n.dynamic_keys(),
-                        "with model = \"quasi-static\" from the start (a dynamic key: the \
-                         quasi-static solver has no inertia and no explicit step)",
-                    )?;
-                }
-                Model::QuasiStatic(n.quasi_static(from, end_time, self.domain.stress_schedule()?)?)
-            }
-        };
+        if from.is_none() {
+            forbid_keys(n.quasi_static_keys(), "with model = \"dynamic\"")?;
+        } else if !dynamic {
+            forbid_keys(
+                n.dynamic_keys(),
+                "with model = \"quasi-static\" from the start (a dynamic key: the quasi-static \
+                 solver has no inertia and no explicit step)",
+            )?;
+        }
         let integrator_name = n
             .integrator
             .clone()
@@ -467,6 +442,18 @@ impl SceneSpec {
                 "a value in (0, 2 r_max] m",
             )?,
             None => 0.2 * r_max,
+        };
+        let model = match from {
+            None => Model::Dynamic,
+            Some(from) => {
+                let params = NetworkParams {
+                    temperature: temperature.clone(),
+                    skin,
+                    box_stress: self.domain.stress_schedule()?,
+                    ..NetworkParams::default()
+                };
+                Model::QuasiStatic(n.quasi_static(from, end_time, params)?)
+            }
         };
         let o = &self.output;
         let series_interval = match o.series_interval {
@@ -598,40 +585,34 @@ impl NumericsTable {
             ("max_step", self.max_step.is_some()),
             ("newton_tolerance", self.newton_tolerance.is_some()),
             ("max_newton_iterations", self.max_newton_iterations.is_some()),
+            ("linear_tolerance", self.linear_tolerance.is_some()),
+            ("max_linear_iterations", self.max_linear_iterations.is_some()),
+            ("drag_ratio", self.drag_ratio.is_some()),
+            ("smallest_overlap", self.smallest_overlap.is_some()),
         ]
     }
 
-    /// The quasi-static settings, from `from` s on, for a run to `end_time`.
+    /// The quasi-static settings, from `from` s on, for a run to `end_time`, on top of
+    /// `params` (the temperature, skin and box stress filled in).
     fn quasi_static(
         &self,
         from: f64,
         end_time: f64,
-        box_stress: Option<Schedule>,
+        mut params: NetworkParams,
     ) -> Result<QuasiStatic, SpecError> {
         let t = "numerics";
-        let d = QuasiStatic::default();
-        let tolerance = check(
-            t,
-            "tolerance",
-            self.tolerance.unwrap_or(d.tolerance),
-            |v| v > 0.0 && v <= 0.1,
-            "a relative local error per step in (0, 0.1]",
-        )?;
-        let step = |key: &str, v: Option<f64>| {
-            v.map(|v| {
+        for (key, v) in [("initial_step", self.initial_step), ("max_step", self.max_step)] {
+            if let Some(v) = v {
                 check(
                     t,
                     key,
                     v,
                     |v| v > 0.0 && v <= end_time,
                     &format!("a value in (0, end_time = {end_time}] s"),
-                )
-            })
-            .transpose()
-        };
-        let initial_step = step("initial_step", self.initial_step)?;
-        let max_step = step("max_step", self.max_step)?;
-        if let (Some(first), Some(max)) = (initial_step, max_step)
+                )?;
+            }
+        }
+        if let (Some(first), Some(max)) = (self.initial_step, self.max_step)
             && first > max
         {
             return Err(SpecError::out_of_range(
@@ -641,31 +622,19 @@ impl NumericsTable {
                 format!("a value <= max_step = {max} s"),
             ));
         }
-        let newton_tolerance = check(
-            t,
-            "newton_tolerance",
-            self.newton_tolerance.unwrap_or(d.newton_tolerance),
-            |v| v > 0.0 && v <= 1e-2,
-            "a relative force-balance residual in (0, 1e-2]",
-        )?;
-        let max_newton_iterations = self.max_newton_iterations.unwrap_or(d.max_newton_iterations);
-        if !(1..=1000).contains(&max_newton_iterations) {
-            return Err(SpecError::out_of_range(
-                t,
-                "max_newton_iterations",
-                max_newton_iterations,
-                "an integer in [1, 1000]",
-            ));
-        }
-        Ok(QuasiStatic {
-            from,
-            tolerance,
-            initial_step,
-            max_step,
-            newton_tolerance,
-            max_newton_iterations,
-            box_stress,
-        })
+        let p = &mut params;
+        p.tolerance = self.tolerance.unwrap_or(p.tolerance);
+        p.initial_step = self.initial_step.or(p.initial_step);
+        p.max_step = self.max_step.or(p.max_step);
+        p.newton_tolerance = self.newton_tolerance.unwrap_or(p.newton_tolerance);
+        p.max_newton_iterations = self.max_newton_iterations.unwrap_or(p.max_newton_iterations);
+        p.linear_tolerance = self.linear_tolerance.unwrap_or(p.linear_tolerance);
+        p.max_linear_iterations = self.max_linear_iterations.unwrap_or(p.max_linear_iterations);
+        p.drag_ratio = self.drag_ratio.unwrap_or(p.drag_ratio);
+        p.smallest_overlap = self.smallest_overlap.unwrap_or(p.smallest_overlap);
+        // The library's checks, named by the keys (its settings are called as they are).
+        params.validate().map_err(|e| SpecError::parameter(t, e))?;
+        Ok(QuasiStatic { from, params })
     }
 }
 
