@@ -270,3 +270,137 @@ fn precision_quick_maxwell_study_writes_its_table() {
     assert!(dir.join("maxwell.svg").is_file());
     assert!(!dir.join("collision.csv").exists(), "--only ran another study");
 }
+
+/// Two spheres of 10 um overlapping by 0.1 um in a periodic box of 100 um (LAMMPS data).
+const TWO_SPHERES: &str = "two\n\n2 atoms\n1 atom types\n\n0 1e-4 xlo xhi\n0 1e-4 ylo yhi\n0 1e-4 zlo zhi\n\n\
+Atoms # sphere\n\n1 1 2e-5 5900 4e-5 5e-5 5e-5\n2 1 2e-5 5900 5.99e-5 5e-5 5e-5\n";
+
+/// A quasi-static sintering scene of the two spheres, writing under `dir`, with `extra`
+/// appended.
+fn quasi_static_scene(dir: &Path, extra: &str) -> String {
+    format!(
+        "name = \"two\"\n[packing]\ndata = \"two.data\"\n[law]\nkind = \"sintering\"\n[law.sintering]\n\
+         stiffness = 1e5\ntime_scale = 3e5\n[process]\nend_time = 4e-3\ntemperature = 1673.0\n\
+         [numerics]\nmodel = \"quasi-static\"\n{extra}[output]\ndirectory = {:?}\nseries_interval = 1e-3\n\
+         snapshot_interval = 2e-3\n",
+        path(dir)
+    )
+}
+
+#[test]
+fn a_quasi_static_scene_runs_from_a_data_file_and_writes_the_dynamic_outputs() {
+    let dir = scratch("quasi-static");
+    std::fs::write(dir.join("two.data"), TWO_SPHERES).unwrap();
+    let scene = dir.join("two.toml");
+    std::fs::write(&scene, quasi_static_scene(&dir, "")).unwrap();
+    let out = run(&["scene", path(&scene)]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    assert_contains(
+        &text(&out.stdout),
+        &[
+            "sintering law, 2 particles",
+            "from ",
+            "quasi-static from t = 0.0000e0 s",
+        ],
+    );
+    let series = std::fs::read_to_string(dir.join("two/series.csv")).expect("series.csv");
+    let mut lines = series.lines();
+    // The dynamic solver's columns.
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("time,step,dt,kinetic_energy,"), "{header}");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // A row every 1e-3 s, exactly on the output times.
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times.len(), 5, "{times:?}");
+    for (k, t) in times.iter().enumerate() {
+        assert!((t - k as f64 * 1e-3).abs() < 1e-15, "{times:?}");
+    }
+    // The neck grows from sqrt(2 R* u) (Coble: a^2 = 4 R* u) = 1.41 um.
+    let neck = header.split(',').position(|c| c == "mean_neck_radius").unwrap();
+    assert!(
+        (rows[0][neck] - 2f64.sqrt() * 1e-6).abs() < 1e-12,
+        "{}",
+        rows[0][neck]
+    );
+    assert!(rows.windows(2).all(|w| w[1][neck] > w[0][neck]), "{series}");
+    for file in [
+        "two/chart.svg",
+        "two/snapshots.pvd",
+        "two/snapshot_00000.vtu",
+        "two/snapshot_00002.vtu",
+    ] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
+    // No checkpoint, and --resume says why.
+    assert!(!dir.join("two/checkpoint.bin").exists());
+    let out = run(&["scene", path(&scene), "--resume"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_contains(
+        &text(&out.stderr),
+        &[path(&scene), "--resume", "quasi-static", "no checkpoint"],
+    );
+}
+
+#[test]
+fn bad_new_scene_options_exit_2_naming_file_key_value_and_range_and_write_nothing() {
+    let dir = scratch("bad-options");
+    std::fs::write(dir.join("two.data"), TWO_SPHERES).unwrap();
+    let scene = dir.join("two.toml");
+    let good = quasi_static_scene(&dir, "");
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            quasi_static_scene(&dir, "tolerance = 0.5\n"),
+            vec!["[numerics] tolerance = 0.5 is out of range", "(0, 0.1]"],
+        ),
+        (
+            quasi_static_scene(&dir, "max_newton_iterations = 0\n"),
+            vec!["[numerics] max_newton_iterations = 0", ">= 1"],
+        ),
+        (
+            quasi_static_scene(&dir, "mass_scaling = 1e5\n"),
+            vec!["[numerics] mass_scaling is not used with model = \"quasi-static\""],
+        ),
+        (
+            good.replace("model = \"quasi-static\"", "model = \"static\""),
+            vec!["unknown variant `static`", "`dynamic`", "`quasi-static`"],
+        ),
+        (
+            good.replace("model = \"quasi-static\"", "tolerance = 1e-5"),
+            vec!["[numerics] tolerance is not used with model = \"dynamic\""],
+        ),
+        (
+            good.replace("two.data", "three.data"),
+            vec!["[packing] data = \"three.data\"", "three.data", "cannot open"],
+        ),
+        (
+            good.replace("data = \"two.data\"", "data = \"two.data\"\ncount = 2"),
+            vec!["[packing] count is not used with data"],
+        ),
+        (
+            good.replace(
+                "[law]",
+                "[box]\nperiodic = [true, true, false]\n[walls.kelvin_voigt]\nstiffness = -1.0\n[law]",
+            ),
+            vec!["[walls.kelvin_voigt] stiffness = -1 is out of range"],
+        ),
+        (
+            good.replace("[law]", "[walls]\nlaw = \"glue\"\n[law]"),
+            vec!["unknown variant `glue`", "`kelvin-voigt`", "`scene`"],
+        ),
+        (
+            good.replace("[output]", "[output]\ncheckpoint_interval = 1e-3\n"),
+            vec!["[output] checkpoint_interval is not used with [numerics] model = \"quasi-static\""],
+        ),
+    ];
+    for (file, needles) in cases {
+        std::fs::write(&scene, &file).unwrap();
+        let out = run(&["scene", path(&scene)]);
+        assert_eq!(out.status.code(), Some(2), "{file}\n{}", text(&out.stderr));
+        let err = text(&out.stderr);
+        assert_contains(&err, &[path(&scene)]);
+        assert_contains(&err, &needles);
+        assert!(!dir.join("two").exists(), "something written for\n{file}");
+    }
+}
