@@ -526,3 +526,41 @@ fn bad_numerics_keys_name_key_value_and_range() {
     let e: SpecError = spec.build("s").unwrap_err();
     assert_eq!((e.table(), e.key()), ("numerics", Some("tolerance")));
 }
+
+#[test]
+fn the_shipped_die_compaction_runs_bit_for_bit_as_with_the_scene_law_on_its_walls() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/die_compaction.toml");
+    let spec: SceneSpec = toml::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let scene = spec.build("die_compaction").unwrap();
+    let (Law::KelvinVoigt(law), WallLaw::KelvinVoigt(wall_law)) = (&scene.law, &scene.wall_law) else {
+        panic!("{:?}", scene.wall_law)
+    };
+    let packing = scene.packing.generate().unwrap();
+    let parts = || {
+        let p = scene
+            .packing
+            .particles(&packing, scene.density, scene.mass_scaling)
+            .unwrap();
+        let walls = scene
+            .walls
+            .iter()
+            .map(|(f, m)| packing.face_wall(*f, m.clone()).unwrap())
+            .collect::<Vec<_>>();
+        (p, packing.domain().unwrap(), walls)
+    };
+    let (p, d, w) = parts();
+    let mut before = Solver::new(*law, p, d, w, scene.solver_params()).unwrap();
+    let (p, d, w) = parts();
+    let mut now = Solver::with_wall_law(*law, *wall_law, p, d, w, scene.solver_params()).unwrap();
+    for _ in 0..300 {
+        before.step().unwrap();
+        now.step().unwrap();
+    }
+    assert!(
+        before.walls().iter().any(|w| w.force() != DVec3::ZERO),
+        "no wall contact yet"
+    );
+    assert_eq!(before.particles(), now.particles());
+    assert_eq!(before.walls(), now.walls());
+    assert_eq!(before.energy(), now.energy());
+}

@@ -125,6 +125,23 @@ impl LawSpec {
     }
 }
 
+impl LawSpec {
+    /// The Kelvin-Voigt keys this law's contacts stand for, the defaults of a Kelvin-Voigt
+    /// wall (`[walls.kelvin_voigt]`): the `[law.kelvin_voigt]` table of kinds `kelvin-voigt`
+    /// and `blend`, else the law's spring stiffness with the default damping.
+    pub(super) fn contact_spring(&self) -> KelvinVoigtTable {
+        let stiffness = match self.kind {
+            LawKind::KelvinVoigt | LawKind::Blend => return self.kelvin_voigt.clone().unwrap_or_default(),
+            LawKind::Sintering => self.sintering.clone().unwrap_or_default().stiffness,
+            LawKind::Maxwell => self.maxwell.clone().unwrap_or_default().stiffness,
+        };
+        KelvinVoigtTable {
+            stiffness,
+            ..KelvinVoigtTable::default()
+        }
+    }
+}
+
 /// `[law.kelvin_voigt]`: the compaction law, without tension.
 ///
 /// The dashpot is given by `damping_ratio` or by `damping_rate`, not both; neither is the

@@ -1,7 +1,7 @@
 //! `[box]` and `[walls.<face>]`: the scene's boundaries.
 
 use super::error::{SpecError, check};
-use super::law::{KelvinVoigtTable, LawKind, LawSpec};
+use super::law::{KelvinVoigtTable, LawSpec};
 use crate::KelvinVoigt;
 use crate::schedule::{Schedule, ScheduleSpec, Sign};
 use crate::solver::packing::Face;
@@ -266,17 +266,7 @@ impl WallsTable {
             }
             return Ok(WallLaw::Scene);
         }
-        let base = match scene_law.kind {
-            LawKind::KelvinVoigt | LawKind::Blend => scene_law.kelvin_voigt.clone().unwrap_or_default(),
-            LawKind::Sintering => KelvinVoigtTable {
-                stiffness: scene_law.sintering.clone().unwrap_or_default().stiffness,
-                ..KelvinVoigtTable::default()
-            },
-            LawKind::Maxwell => KelvinVoigtTable {
-                stiffness: scene_law.maxwell.clone().unwrap_or_default().stiffness,
-                ..KelvinVoigtTable::default()
-            },
-        };
+        let base = scene_law.contact_spring();
         let w = self.kelvin_voigt.clone().unwrap_or_default();
         let (damping_ratio, damping_rate) = if w.damping_ratio.is_some() || w.damping_rate.is_some() {
             (w.damping_ratio, w.damping_rate)
