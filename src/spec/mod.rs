@@ -41,7 +41,7 @@
 //! | document | as written | validated | keys documented in |
 //! |---|---|---|---|
 //! | a contact law | [`LawSpec`] | [`Law`] ([`LawSpec::build`]) | `docs/scenes.md`, "`[law]`" |
-//! | a scene | [`SceneSpec`] | [`Scene`] ([`SceneSpec::build`]) | `docs/scenes.md`, "Keys" |
+//! | a scene | [`SceneSpec`] | [`Scene`] ([`SceneSpec::build`], [`SceneSpec::build_in`]) | `docs/scenes.md`, "Keys" |
 //! | a pair study | [`PairSpec`] | [`PairStudy`] ([`PairSpec::build`]) | `docs/pair.md` |
 //!
 //! The tables, one struct each:
@@ -65,7 +65,10 @@
 //! theirs from [`KelvinVoigtParams::default`](crate::KelvinVoigtParams) and
 //! [`SinteringParams::default`](crate::SinteringParams) (the material constants of the
 //! illustrative parameter set of `docs/model.md`, and
-//! [`DEFAULT_STIFFNESS`](crate::material::DEFAULT_STIFFNESS)); the pair study's numerics
+//! [`DEFAULT_STIFFNESS`](crate::material::DEFAULT_STIFFNESS)); a scene's dynamic numerics
+//! from [`SolverParams::default`](crate::solver::SolverParams), its quasi-static ones from
+//! [`NetworkParams::default`](crate::network::NetworkParams) (whose checks they also get); a
+//! Kelvin-Voigt wall's from the scene's law; the pair study's numerics
 //! from [`QuasiStaticOptions`](crate::pair::QuasiStaticOptions) and
 //! [`DynamicOptions`](crate::pair::DynamicOptions); the packing's from
 //! [`PackingSpec`](crate::solver::packing::PackingSpec). The pair study's spring,
