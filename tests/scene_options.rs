@@ -63,19 +63,22 @@ fn the_default_wall_law_is_kelvin_voigt_from_the_scene_law() {
     assert_eq!(blend.wall_law, WallLaw::KelvinVoigt(*b.first()));
     // Sintering: its stiffness and the default damping ratio, no tension.
     let s = build(&text(SINTERING)).unwrap();
-    let mut p = KelvinVoigtParams::default();
-    p.stiffness = sinterdem::material::Stiffness::Constant(2e5);
-    p.no_tension = true;
+    let p = KelvinVoigtParams {
+        stiffness: sinterdem::material::Stiffness::Constant(2e5),
+        no_tension: true,
+        ..KelvinVoigtParams::default()
+    };
     assert_eq!(s.wall_law, WallLaw::KelvinVoigt(KelvinVoigt::new(p).unwrap()));
     // Keys of [walls.kelvin_voigt] override; the damping keys replace the scene's both.
     let own = build(&text(&format!(
         "{BLEND}[walls]\nlaw = \"kelvin-voigt\"\n[walls.kelvin_voigt]\nstiffness = 7e4\ndamping_rate = 100.0\n"
     )))
     .unwrap();
-    let mut p = KelvinVoigtParams::default();
-    p.stiffness = sinterdem::material::Stiffness::Constant(7e4);
-    p.damping = sinterdem::material::Damping::PerUnitMass(100.0);
-    p.no_tension = true;
+    let p = KelvinVoigtParams {
+        stiffness: sinterdem::material::Stiffness::Constant(7e4),
+        damping: sinterdem::material::Damping::PerUnitMass(100.0),
+        no_tension: true,
+    };
     assert_eq!(own.wall_law, WallLaw::KelvinVoigt(KelvinVoigt::new(p).unwrap()));
     let scene = build(&text(&format!("{SINTERING}[walls]\nlaw = \"scene\"\n"))).unwrap();
     assert_eq!(scene.wall_law, WallLaw::Scene);
@@ -134,10 +137,12 @@ fn sphere_on_a_wall() -> (Particles, Domain, Vec<Wall>, SolverParams) {
 }
 
 fn sintering_law() -> Sintering {
-    let mut p = SinteringParams::default();
-    p.stiffness = sinterdem::material::Stiffness::Constant(1e5);
-    p.time_scale = 3e5;
-    Sintering::new(p).unwrap()
+    Sintering::new(SinteringParams {
+        stiffness: sinterdem::material::Stiffness::Constant(1e5),
+        time_scale: 3e5,
+        ..SinteringParams::default()
+    })
+    .unwrap()
 }
 
 /// The push of the sphere on the wall (compression positive) over `steps` steps.
@@ -513,12 +518,8 @@ fn bad_numerics_keys_name_key_value_and_range() {
     );
     // A blend whose ramp does not end before end_time.
     assert_error(
-        &text(
-            &BLEND
-                .replace("start = 2e-4", "start = 2e-3")
-                .replace("[law.blend]", "[law.blend]"),
-        )
-        .replace("[process]", "[numerics]\nmodel = \"quasi-static\"\n[process]"),
+        &text(&BLEND.replace("start = 2e-4", "start = 2e-3"))
+            .replace("[process]", "[numerics]\nmodel = \"quasi-static\"\n[process]"),
         "[numerics] model = \"quasi-static\" takes over from a blend law at the end of its ramp, which is at t = 0.0021 s, not before end_time = 0.001 s",
     );
     // Every error here is a SpecError naming its table.
