@@ -77,7 +77,9 @@ pub struct NetworkParams {
     /// Largest step in s (`None`: no limit).
     pub max_step: Option<f64>,
     /// Force-balance tolerance of Newton's method: the largest out-of-balance force on a
-    /// particle or servo wall over the largest contact force, in `(0, 1e-3]`.
+    /// particle or servo wall over the largest contact force, in `(0, 1e-3]`. Below the
+    /// round-off of the positions (the largest tangent times `4 eps` of the coordinates, over
+    /// the largest force) a balance is noise: that floor is accepted instead.
     pub newton_tolerance: f64,
     /// Newton iterations before a step is refused (and retried shorter), `>= 1`.
     pub max_newton_iterations: u32,
@@ -91,6 +93,12 @@ pub struct NetworkParams {
     /// Contacts are admitted to a step only when their overlap at its start is above this
     /// fraction of their effective radius (a neck of `sqrt(kappa u)`), in `[0, 1e-2]`.
     pub smallest_overlap: f64,
+    /// Local extrapolation of the step doubling (`2 x_two - x_big`, forces likewise, projected
+    /// back onto the balance): second order instead of first. The extrapolated state is in
+    /// balance to the projection's linear solve and the laws' ability to carry the
+    /// extrapolated force (a Kelvin-Voigt contact's force is fixed by its overlap); the
+    /// report's `residual` says how well. On by default.
+    pub extrapolate: bool,
     /// Temperature history in K.
     pub temperature: Schedule,
     /// Target mean stress of a stress-controlled periodic box in Pa (compression positive),
@@ -103,7 +111,7 @@ pub struct NetworkParams {
 impl Default for NetworkParams {
     /// Tolerance `1e-4`; first step `1e-6` s; no largest step; Newton to `1e-10` in at most
     /// 30 iterations; linear solves to `1e-4` in at most 5000 iterations; drag
-    /// [`DEFAULT_DRAG_RATIO`]; smallest overlap [`DEFAULT_SMALLEST_NECK`];
+    /// [`DEFAULT_DRAG_RATIO`]; smallest overlap [`DEFAULT_SMALLEST_NECK`]; local extrapolation;
     /// 1673 K; no box control; skin 2 um.
     fn default() -> Self {
         Self {
@@ -116,6 +124,7 @@ impl Default for NetworkParams {
             max_linear_iterations: 5000,
             drag_ratio: DEFAULT_DRAG_RATIO,
             smallest_overlap: DEFAULT_SMALLEST_NECK,
+            extrapolate: true,
             temperature: Schedule::try_from(ScheduleSpec::Constant(1673.0))
                 .expect("a finite constant is a valid schedule"),
             box_stress: None,
@@ -274,8 +283,9 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// A solver for `particles` in `domain` between `walls`, pairs evaluated with `law`,
-    /// particle-wall contacts with `wall_law`. Every contact starts from a fresh state
-    /// ([`ContactModel::State::default`]); the particles keep the order given.
+    /// particle-wall contacts with `wall_law`. Every touching contact starts carrying no
+    /// force (`activate_contacts`: the state of [`ContactModel::activate`] at force 0); the
+    /// particles keep the order given.
     ///
     /// Walls: [`WallMotion::Fixed`] and [`WallMotion::Velocity`] move as prescribed; a
     /// [`WallMotion::Servo`] is an unknown of the step, held so that the particles push on it
@@ -345,8 +355,47 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             *v = glam::DVec3::ZERO;
         }
         solver.rebuild()?;
+        solver.activate_contacts()?;
         solver.refresh_stats();
         Ok(solver)
+    }
+
+    /// Starts every touching contact from the state that carries no force
+    /// ([`ContactModel::activate`] with force 0): a packing that starts at rest and stress
+    /// free, the quasi-static form of a fresh start. (A Kelvin-Voigt contact cannot carry 0 at
+    /// an overlap: it starts with its spring force.)
+    fn activate_contacts(&mut self) -> Result<(), NetworkError> {
+        let step = crate::law::Step::new(self.dt, self.time, self.params.temperature.value(self.time))?;
+        let mut law = self.law.clone();
+        law.prepare(&step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&step);
+        let p = &self.particles;
+        for (k, pair) in self.list.pairs().iter().enumerate() {
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
+            let u = p.radius[a] + p.radius[b] - d.length();
+            if u > 0.0 {
+                let kin = crate::geometry::Kinematics::new(u, 0.0, p.radius[a], p.radius[b], p.mass[a], p.mass[b]);
+                self.states[k] = law.activate(&kin, &step, 0.0).0;
+            }
+        }
+        for (w, wall) in self.walls.iter().enumerate() {
+            for i in 0..p.len() {
+                let u = p.radius[i] - (p.position[i] - wall.point).dot(wall.normal);
+                if u > 0.0 {
+                    let kin = crate::geometry::Kinematics {
+                        overlap: u,
+                        normal_velocity: 0.0,
+                        effective_radius: p.radius[i],
+                        effective_mass: p.mass[i],
+                        min_radius: p.radius[i],
+                    };
+                    self.wall_states[w][i] = wall_law.activate(&kin, &step, 0.0).0;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Hands a dynamic run over: its particles (in its order, ids carried), box and walls,

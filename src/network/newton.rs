@@ -127,6 +127,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
+        // The round-off of the positions, m: a balance finer than `k_c` times it is noise.
+        let position_scale = par::max(n, |i| self.particles.position[i].abs().max_element())
+            + self.particles.radius.iter().copied().fold(0.0, f64::max);
+        let position_roundoff = 4.0 * f64::EPSILON * position_scale;
         let (mut lin, mut g, mut dz) = (Vec::new(), Vector::default(), Vector::default());
         let mut drag = None;
         let (mut newton, mut linear_its) = (0u32, 0u64);
@@ -179,7 +183,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             if !(residual.is_finite() && stress_error.is_finite()) {
                 return Err(("a force or the residual is not finite", newton, linear_its));
             }
-            if residual <= self.params.newton_tolerance && stress_error <= stress_tolerance {
+            let floor = par::max(lin.len(), |k| lin[k].tangent) * position_roundoff / force_scale;
+            if residual <= self.params.newton_tolerance.max(floor) && stress_error <= stress_tolerance {
                 return Ok(Solution {
                     set,
                     lin,
@@ -370,15 +375,23 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 continue;
             }
             mid.apply(&two);
+            if self.params.extrapolate {
+                mid.extrapolate(self, &big, &two);
+            }
             mid.steps += 1;
             mid.dt = if last && next < self.dt {
                 self.dt.max(next)
             } else {
                 next
             };
+            let (residual, stress_error) = if self.params.extrapolate {
+                (mid.report.residual, mid.report.stress_error)
+            } else {
+                (two.residual, two.stress_error)
+            };
             mid.report = super::StepReport {
-                residual: two.residual,
-                stress_error: two.stress_error,
+                residual,
+                stress_error,
                 newton_iterations: newton,
                 linear_iterations: linear_its,
                 rejected,
@@ -420,5 +433,179 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             }
         }
         err / self.params.tolerance
+    }
+}
+
+impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
+    /// Local extrapolation: `self` is at the end of the two half steps `two`, `start` the
+    /// configuration before the step, `big` the full step from it. Positions, box and walls
+    /// become `2 x_two - x_big`, every contact's force `2 F_two - F_big`, projected back onto
+    /// the balance (one linear solve: the force change `k_c g_c . lambda` with `A lambda` the
+    /// residual), and each contact's state is rebuilt to carry it ([`ContactModel::activate`]).
+    pub(super) fn extrapolate(&mut self, start: &Self, big: &Solution, two: &Solution) {
+        let lo = start.domain.lo();
+        let eps_big = big.set.box_border.map_or(0.0, |b| big.z.b[b] / big.set.ell);
+        for (i, x) in self.particles.position.iter_mut().enumerate() {
+            let x0 = start.particles.position[i];
+            let xb = if big.set.box_border.is_some() {
+                lo + (1.0 + eps_big) * (x0 - lo) + big.z.p[i]
+            } else {
+                x0 + big.z.p[i]
+            };
+            *x = 2.0 * *x - xb;
+        }
+        if big.set.box_border.is_some() {
+            let hi_big = lo + (1.0 + eps_big) * (start.domain.hi() - lo);
+            let hi = 2.0 * self.domain.hi() - hi_big;
+            if let Ok(d) = Domain::new(lo, hi, self.domain.periodic()) {
+                self.domain = d;
+            }
+        }
+        let mut border = 0;
+        for (w, wall) in self.walls.iter_mut().enumerate() {
+            let ds = match wall.motion {
+                WallMotion::Servo { .. } => {
+                    border += 1;
+                    big.z.b[border - 1]
+                }
+                WallMotion::Fixed => 0.0,
+                WallMotion::Velocity(v) => v * big.step.dt(),
+            };
+            let p_big = start.walls[w].point + wall.normal * ds;
+            wall.point = 2.0 * wall.point - p_big;
+        }
+        // The forces of the full step by contact key.
+        let pairs = start.list.pairs().len();
+        let n = self.particles.len();
+        let key = |c: &Contact| match c.partner {
+            Partner::Particle { pair, .. } => pair as usize,
+            Partner::Wall { wall, .. } => pairs + wall as usize * n + c.i as usize,
+        };
+        let mut of_big = std::collections::HashMap::with_capacity(big.set.contacts.len());
+        for (c, l) in big.set.contacts.iter().zip(&big.lin) {
+            of_big.insert(key(c), l.force.total);
+        }
+        // Extrapolated forces at the extrapolated geometry.
+        let set = &two.set;
+        let mut lin = two.lin.clone();
+        let p = &self.particles;
+        for (c, l) in set.contacts.iter().zip(lin.iter_mut()) {
+            let f_big = of_big.get(&key(c)).copied().unwrap_or(l.force.total);
+            l.force.total = 2.0 * l.force.total - f_big;
+            match c.partner {
+                Partner::Particle { j, pair } => {
+                    let image = self.list.pairs().get(pair as usize).image;
+                    let d = p.position[j as usize] + self.domain.shift(image) - p.position[c.i as usize];
+                    l.distance = d.length();
+                    l.normal = d / l.distance;
+                    l.overlap = c.r_i + c.r_j - l.distance;
+                }
+                Partner::Wall { wall, .. } => {
+                    let w = &self.walls[wall as usize];
+                    l.overlap = c.r_i - (p.position[c.i as usize] - w.point).dot(w.normal);
+                }
+            }
+        }
+        // Project onto the balance: A lambda = G, F_c += k_c g_c . lambda.
+        let t1 = two.step.time();
+        let wall_targets: Vec<f64> = self
+            .walls
+            .iter()
+            .filter_map(|w| match &w.motion {
+                WallMotion::Servo { pressure, .. } => Some(pressure.value(t1) * w.area),
+                _ => None,
+            })
+            .collect();
+        let sigma = self.params.box_stress.as_ref().map_or(0.0, |s| s.value(t1));
+        let loads = Loads {
+            drag: 0.0,
+            wall_targets: &wall_targets,
+            box_target: 3.0 * self.volume_of(&self.domain) * sigma,
+        };
+        let zero = Vector::zeros(n, set.borders());
+        let mut g = Vector::default();
+        assembly::residual(set, &lin, &zero, &loads, &mut g);
+        let [s, count] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
+        let drag = regularise::drag(self.params.drag_ratio, if count > 0.0 { s / count } else { 0.0 });
+        let mut lambda = Vector::default();
+        {
+            let mut op = Operator::new(set, &lin, drag, 0.0);
+            linear::pcg(&mut op, &g, &mut lambda, 1e-12, self.params.max_linear_iterations);
+        }
+        let dt = two.step.dt();
+        let mut law = self.law.clone();
+        law.prepare(&two.step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&two.step);
+        for (c, l) in set.contacts.iter().zip(lin.iter_mut()) {
+            let force = l.force.total + l.tangent * c.gradient_dot(l, &lambda, set);
+            let kin = |overlap: f64| (overlap, (overlap - c.u0) / dt);
+            let (u, v) = kin(l.overlap);
+            match c.partner {
+                Partner::Particle { pair, .. } => {
+                    let kin = crate::geometry::Kinematics::new(u, v, c.r_i, c.r_j, c.m_i, c.m_j);
+                    if u > 0.0 {
+                        let (state, f) = law.activate(&kin, &two.step, force);
+                        self.states[pair as usize] = state;
+                        l.force = f;
+                    }
+                }
+                Partner::Wall { wall, .. } => {
+                    let kin = crate::geometry::Kinematics {
+                        overlap: u,
+                        normal_velocity: v,
+                        effective_radius: c.r_i,
+                        effective_mass: c.m_i,
+                        min_radius: c.r_i,
+                    };
+                    if u > 0.0 {
+                        let (state, f) = wall_law.activate(&kin, &two.step, force);
+                        self.wall_states[wall as usize][c.i as usize] = state;
+                        l.force = f;
+                    }
+                }
+            }
+        }
+        for (k, x) in self.particles.velocity.iter_mut().enumerate() {
+            *x = (self.particles.position[k] - start.particles.position[k]) / (2.0 * dt);
+        }
+        let extrapolated = Solution {
+            set: two.set.clone(),
+            lin,
+            z: two.z.clone(),
+            step: two.step,
+            newton: 0,
+            linear: 0,
+            residual: 0.0,
+            stress_error: 0.0,
+            times: [0.0; 3],
+        };
+        self.stats = self.stats_of(&extrapolated);
+        let mut wall_force = vec![DVec3::ZERO; self.walls.len()];
+        for (c, l) in extrapolated.set.contacts.iter().zip(&extrapolated.lin) {
+            if let Partner::Wall { wall, .. } = c.partner {
+                wall_force[wall as usize] -= l.force.total * l.normal;
+            }
+        }
+        for (w, wall) in self.walls.iter_mut().enumerate() {
+            wall.force = wall_force[w];
+        }
+        // The balance of the extrapolated state, for the report.
+        assembly::residual(&extrapolated.set, &extrapolated.lin, &zero, &loads, &mut g);
+        let force_scale = par::max(extrapolated.lin.len(), |k| {
+            let f = &extrapolated.lin[k].force;
+            f.total.abs().max(f.driving.abs()).max(f.viscous.abs()).max(f.elastic.abs())
+        })
+        .max(f64::MIN_POSITIVE);
+        let box_b = set.box_border;
+        let worst = par::max(n, |i| g.p[i].length()).max(
+            (0..set.borders())
+                .filter(|&b| Some(b) != box_b)
+                .fold(0.0, |m: f64, b| m.max(g.b[b].abs())),
+        );
+        self.report.residual = worst / force_scale;
+        self.report.stress_error = box_b.map_or(0.0, |b| {
+            (g.b[b] * set.ell / (3.0 * self.volume_of(&self.domain))).abs()
+        });
     }
 }
