@@ -268,6 +268,27 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         self.second.prepare(step);
     }
 
+    /// `(1 - w) t_first + w t_second` of the laws' own tangents; on the step that activates
+    /// the second law, the finite difference (the activation starts it from the first law's
+    /// force, which the laws' tangents do not see).
+    fn tangent(&self, kin: &Kinematics, state: &Self::State, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return 0.0;
+        }
+        if !state.active {
+            if !self.ramp.started(step) {
+                return self.first.tangent(kin, &state.first, step);
+            }
+            return self.finite_difference_tangent(kin, state, step);
+        }
+        let w = self.ramp.weight(step);
+        let tb = self.second.tangent(kin, &state.second, step);
+        if w >= 1.0 {
+            return tb;
+        }
+        (1.0 - w) * self.first.tangent(kin, &state.first, step) + w * tb
+    }
+
     fn state_step_limit(&self, force: &ContactForce) -> f64 {
         self.first
             .state_step_limit(force)

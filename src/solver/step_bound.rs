@@ -100,7 +100,7 @@ fn start_vector(id: u32) -> glam::DVec3 {
     glam::DVec3::new(next(), next(), next())
 }
 
-impl<L: ContactModel> Solver<L> {
+impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// The packing's critical step of the last refresh ([`PackingBound`]): with an automatic
     /// step, from the contacts of at most [`STEP_BOUND_INTERVAL`] steps ago; with a fixed
     /// step, from those of the start (it is then used only for the stable step an
@@ -177,7 +177,7 @@ impl<L: ContactModel> Solver<L> {
                     continue;
                 }
                 let mut probe = *state;
-                let f = self.law.evaluate(&geo.kinematics, &mut probe, step);
+                let f = self.wall_law.evaluate(&geo.kinematics, &mut probe, step);
                 rate_spring |= f.relaxation_time.is_finite();
                 contacts.push(PackingContact {
                     i: q as u32,

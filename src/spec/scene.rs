@@ -3,16 +3,17 @@
 use super::ILLUSTRATIVE_DENSITY;
 use super::error::{SpecError, check, check_numerics};
 use super::law::LawSpec;
-use super::packing::PackingTable;
-use super::walls::{BoxTable, WallsTable};
+use super::packing::{PackingSource, PackingTable};
+use super::walls::{BoxTable, WallLaw, WallsTable};
 use crate::integrate::Integrator;
-use crate::law::Law;
+use crate::law::{Law, Ramp};
+use crate::network::NetworkParams;
 use crate::schedule::{Schedule, ScheduleSpec};
-use crate::solver::packing::{Face, PackingSpec};
+use crate::solver::packing::Face;
 use crate::solver::{BoxServo, SolverParams, TimeStep, WallMotion};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A scene file as written: every table of `docs/scenes.md`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,19 +45,12 @@ pub struct SceneSpec {
 }
 
 /// `[material]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialTable {
-    /// `density`: solid density, kg/m^3.
-    pub density: f64,
-}
-
-impl Default for MaterialTable {
-    fn default() -> Self {
-        Self {
-            density: ILLUSTRATIVE_DENSITY,
-        }
-    }
+    /// `density`: solid density, kg/m^3; the illustrative 5900 when absent (an error with
+    /// `[packing] data`, whose file gives the densities).
+    pub density: Option<f64>,
 }
 
 /// `[process]`.
@@ -69,20 +63,25 @@ pub struct ProcessTable {
     pub temperature: Option<ScheduleSpec>,
 }
 
-/// `[numerics]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[numerics]`. A key not given takes its default: the dynamic solver's from
+/// [`SolverParams::default`], the quasi-static solver's from [`NetworkParams::default`].
+/// The dynamic keys are errors in a scene that runs quasi-statically from the start, the
+/// quasi-static ones under `model = "dynamic"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NumericsTable {
+    /// `model`: the dynamic or the quasi-static solver; dynamic when absent.
+    pub model: Option<ModelKind>,
     /// `integrator`, by name (an unknown name is an error listing the known ones).
-    pub integrator: String,
-    /// `time_step`: a fixed step in s, 0 for the automatic step.
-    pub time_step: f64,
+    pub integrator: Option<String>,
+    /// `time_step`: a fixed step in s, 0 for the automatic step (the default).
+    pub time_step: Option<f64>,
     /// `safety_factor` of the automatic step.
-    pub safety_factor: f64,
+    pub safety_factor: Option<f64>,
     /// `max_time_step` of the automatic step, s.
-    pub max_time_step: f64,
-    /// `mass_scaling`: factor on every mass.
-    pub mass_scaling: f64,
+    pub max_time_step: Option<f64>,
+    /// `mass_scaling`: factor on every mass; 1 when absent.
+    pub mass_scaling: Option<f64>,
     /// `skin` of the neighbour list, m; `0.2 r_max` when absent.
     pub skin: Option<f64>,
     /// `energy_drift_limit`: the drift of the energy books, as a fraction of the run's energy
@@ -90,21 +89,69 @@ pub struct NumericsTable {
     /// [`DriftMonitor::DEFAULT_LIMIT`](crate::stability::DriftMonitor::DEFAULT_LIMIT) when
     /// absent.
     pub energy_drift_limit: Option<f64>,
+    /// `tolerance` of the quasi-static step control ([`NetworkParams::tolerance`]).
+    pub tolerance: Option<f64>,
+    /// `initial_step` of the quasi-static solver, s ([`NetworkParams::initial_step`]).
+    pub initial_step: Option<f64>,
+    /// `max_step` of the quasi-static solver, s ([`NetworkParams::max_step`]).
+    pub max_step: Option<f64>,
+    /// `newton_tolerance` ([`NetworkParams::newton_tolerance`]).
+    pub newton_tolerance: Option<f64>,
+    /// `max_newton_iterations` ([`NetworkParams::max_newton_iterations`]).
+    pub max_newton_iterations: Option<u32>,
+    /// `linear_tolerance` ([`NetworkParams::linear_tolerance`]).
+    pub linear_tolerance: Option<f64>,
+    /// `max_linear_iterations` ([`NetworkParams::max_linear_iterations`]).
+    pub max_linear_iterations: Option<u32>,
+    /// `drag_ratio` ([`NetworkParams::drag_ratio`]).
+    pub drag_ratio: Option<f64>,
+    /// `smallest_overlap` ([`NetworkParams::smallest_overlap`]).
+    pub smallest_overlap: Option<f64>,
 }
 
-impl Default for NumericsTable {
-    /// The default integrator and the automatic step of [`SolverParams::default`].
-    fn default() -> Self {
-        Self {
-            integrator: Integrator::default().name().to_owned(),
-            time_step: 0.0,
-            safety_factor: 0.5,
-            max_time_step: 1.0,
-            mass_scaling: 1.0,
-            skin: None,
-            energy_drift_limit: None,
+/// `[numerics] model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// `"dynamic"`: the bundled explicit DEM solver, inertia and all.
+    #[default]
+    Dynamic,
+    /// `"quasi-static"`: the quasi-static packing solver, every particle, servo wall and box
+    /// in force balance at the end of every step (a blend scene: from the end of its ramp).
+    QuasiStatic,
+}
+
+impl ModelKind {
+    /// The model as the file spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dynamic => "dynamic",
+            Self::QuasiStatic => "quasi-static",
         }
     }
+}
+
+/// How a validated scene runs.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Model {
+    /// The dynamic solver from start to end.
+    Dynamic,
+    /// The quasi-static solver, from [`QuasiStatic::from`] on (the dynamic solver before).
+    QuasiStatic(QuasiStatic),
+}
+
+/// The quasi-static model's settings, validated.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct QuasiStatic {
+    /// When the quasi-static solver takes over, s: 0 (from the start), or for a blend law the
+    /// end of its ramp (the dynamic solver runs the compaction and the blend).
+    pub from: f64,
+    /// The solver's settings: the `[numerics]` keys, the temperature, the skin and the box's
+    /// target stress (`[box] stress`) filled in.
+    pub params: NetworkParams,
 }
 
 /// `[output]`.
@@ -155,9 +202,9 @@ pub struct ChartSpec {
 pub struct Scene {
     /// The scene's name (a directory name).
     pub name: String,
-    /// The packing to generate.
-    pub packing: PackingSpec,
-    /// Solid density, kg/m^3.
+    /// The initial packing: generated, or read from a data file.
+    pub packing: PackingSource,
+    /// Solid density of a generated packing, kg/m^3 (a data file gives its own masses).
     pub density: f64,
     /// Gravitational acceleration, m/s^2.
     pub gravity: DVec3,
@@ -167,6 +214,13 @@ pub struct Scene {
     pub box_control: Option<BoxServo>,
     /// The contact law.
     pub law: Law,
+    /// The law of the particle-wall contacts (`[walls] law`).
+    pub wall_law: WallLaw,
+    /// The solver that runs the scene (`[numerics] model`). Under a quasi-static model from
+    /// the start, the dynamic settings below are their defaults, unused, [`Scene::box_control`]
+    /// is `None` (the box target is [`QuasiStatic::box_stress`]), and a servo wall's `gain`
+    /// and `max_speed` are unused (1 and `f64::MAX`): the wall is in force balance.
+    pub model: Model,
     /// Temperature history, K.
     pub temperature: Schedule,
     /// Simulated time to run, s.
@@ -240,6 +294,16 @@ impl SceneSpec {
     /// together (a wall on a periodic axis, a key the chosen variant does not use, a missing
     /// required key).
     pub fn build(self, default_name: &str) -> Result<Scene, SpecError> {
+        self.build_in(default_name, Path::new(""))
+    }
+
+    /// [`build`](Self::build) for a scene file in the directory `base`: `[packing] data` is
+    /// read relative to it (`build` reads it relative to the working directory).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build); a [`SpecError::File`] for a data file that cannot be read,
+    /// holds no atoms, or places an atom outside the box on a non-periodic axis.
+    pub fn build_in(self, default_name: &str, base: &Path) -> Result<Scene, SpecError> {
         let name = self.name.clone().unwrap_or_else(|| default_name.to_owned());
         if name.is_empty()
             || name == "."
@@ -265,16 +329,23 @@ impl SceneSpec {
                 "finite components in m/s^2",
             ));
         }
-        let packing = self.packing.build(periodic)?;
-        let density = check(
-            "material",
-            "density",
-            self.material.density,
-            |v| v > 0.0,
-            "a finite value > 0 kg/m^3",
-        )?;
-        let walls = self.walls.build(periodic)?;
-        let box_control = self.domain.box_servo()?;
+        let packing = self.packing.build(periodic, base)?;
+        let density = match (self.material.density, &packing) {
+            (Some(_), PackingSource::Data(_)) => {
+                return Err(SpecError::unused(
+                    "material",
+                    Some("density"),
+                    "with [packing] data (the file gives the densities)",
+                ));
+            }
+            (d, _) => check(
+                "material",
+                "density",
+                d.unwrap_or(ILLUSTRATIVE_DENSITY),
+                |v| v > 0.0,
+                "a finite value > 0 kg/m^3",
+            )?,
+        };
         let end_time = check(
             "process",
             "end_time",
@@ -288,7 +359,31 @@ impl SceneSpec {
         };
         let law = self.law.build()?;
         let n = &self.numerics;
-        let integrator = Integrator::from_name(&n.integrator).ok_or_else(|| {
+        let model_kind = n.model.unwrap_or_default();
+        // When the quasi-static solver takes over: at once, or at the end of a blend's ramp.
+        let from = match (&law, model_kind) {
+            (_, ModelKind::Dynamic) => None,
+            (Law::Blend(b), _) => Some(ramp_end(b.ramp(), &temperature, end_time)?),
+            _ => Some(0.0),
+        };
+        let dynamic = from != Some(0.0);
+        let walls = self.walls.build(periodic, dynamic)?;
+        let wall_law = self.walls.wall_law(&self.law, !walls.is_empty())?;
+        let box_control = self.domain.box_servo(dynamic)?;
+        if from.is_none() {
+            forbid_keys(n.quasi_static_keys(), "with model = \"dynamic\"")?;
+        } else if !dynamic {
+            forbid_keys(
+                n.dynamic_keys(),
+                "with model = \"quasi-static\" from the start (a dynamic key: the quasi-static \
+                 solver has no inertia and no explicit step)",
+            )?;
+        }
+        let integrator_name = n
+            .integrator
+            .clone()
+            .unwrap_or_else(|| Integrator::default().name().to_owned());
+        let integrator = Integrator::from_name(&integrator_name).ok_or_else(|| {
             let names: Vec<_> = Integrator::ALL
                 .iter()
                 .map(|i| format!("{:?}", i.name()))
@@ -296,27 +391,36 @@ impl SceneSpec {
             SpecError::out_of_range(
                 "numerics",
                 "integrator",
-                format!("{:?}", n.integrator),
+                format!("{integrator_name:?}"),
                 format!("one of {}", names.join(", ")),
             )
         })?;
-        check_numerics(n.time_step, n.safety_factor, n.mass_scaling)?;
+        let TimeStep::Auto {
+            safety: default_safety,
+            max: default_max,
+        } = SolverParams::default().time_step
+        else {
+            unreachable!("the solver's default step is automatic")
+        };
+        let fixed_step = n.time_step.unwrap_or(0.0);
+        let safety_factor = n.safety_factor.unwrap_or(default_safety);
+        let mass_scaling = n.mass_scaling.unwrap_or(1.0);
+        check_numerics(fixed_step, safety_factor, mass_scaling)?;
         let max = check(
             "numerics",
             "max_time_step",
-            n.max_time_step,
+            n.max_time_step.unwrap_or(default_max),
             |v| v > 0.0,
             "a finite value > 0 s",
         )?;
-        let time_step = if n.time_step > 0.0 {
-            TimeStep::Fixed(n.time_step)
+        let time_step = if fixed_step > 0.0 {
+            TimeStep::Fixed(fixed_step)
         } else {
             TimeStep::Auto {
-                safety: n.safety_factor,
+                safety: safety_factor,
                 max,
             }
         };
-        let mass_scaling = n.mass_scaling;
         let energy_drift_limit = match n.energy_drift_limit {
             None => Some(crate::stability::DriftMonitor::DEFAULT_LIMIT),
             Some(0.0) => None,
@@ -328,7 +432,7 @@ impl SceneSpec {
                 "a finite fraction > 0 of the energy scale (0: no check)",
             )?),
         };
-        let r_max = packing.sizes.max_radius();
+        let r_max = packing.max_radius();
         let skin = match n.skin {
             Some(s) => check(
                 "numerics",
@@ -338,6 +442,18 @@ impl SceneSpec {
                 "a value in (0, 2 r_max] m",
             )?,
             None => 0.2 * r_max,
+        };
+        let model = match from {
+            None => Model::Dynamic,
+            Some(from) => {
+                let params = NetworkParams {
+                    temperature: temperature.clone(),
+                    skin,
+                    box_stress: self.domain.stress_schedule()?,
+                    ..NetworkParams::default()
+                };
+                Model::QuasiStatic(n.quasi_static(from, end_time, params)?)
+            }
         };
         let o = &self.output;
         let series_interval = match o.series_interval {
@@ -360,7 +476,7 @@ impl SceneSpec {
             )?,
             None => end_time / 10.0,
         };
-        check_counts(end_time, n.time_step, series_interval, snapshot_interval)?;
+        check_counts(end_time, fixed_step, series_interval, snapshot_interval)?;
         // The automatic step never spans more than one output interval or the whole run, with
         // contacts or without (the solver bounds it further by the contacts and free flight).
         let time_step = match time_step {
@@ -385,6 +501,15 @@ impl SceneSpec {
             fixed => fixed,
         };
         let checkpoint_interval = match o.checkpoint_interval {
+            Some(_) if matches!(model, Model::QuasiStatic(_)) => {
+                return Err(SpecError::unused(
+                    "output",
+                    Some("checkpoint_interval"),
+                    "with [numerics] model = \"quasi-static\" (the quasi-static solver writes no \
+                     checkpoint: such a run cannot be resumed)",
+                ));
+            }
+            None if matches!(model, Model::QuasiStatic(_)) => 0.0,
             Some(v) => check(
                 "output",
                 "checkpoint_interval",
@@ -411,6 +536,8 @@ impl SceneSpec {
             walls,
             box_control,
             law,
+            wall_law,
+            model,
             temperature,
             end_time,
             integrator,
@@ -427,6 +554,124 @@ impl SceneSpec {
         check_chart(&scene.chart, &scene.columns())?;
         Ok(scene)
     }
+}
+
+/// The first error for a key of `keys` given (`(key, given)`), not used `why`.
+fn forbid_keys(keys: Vec<(&'static str, bool)>, why: &str) -> Result<(), SpecError> {
+    match keys.into_iter().find(|(_, given)| *given) {
+        Some((key, _)) => Err(SpecError::unused("numerics", Some(key), why)),
+        None => Ok(()),
+    }
+}
+
+impl NumericsTable {
+    /// The keys of the dynamic solver alone, and whether each is given.
+    fn dynamic_keys(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("integrator", self.integrator.is_some()),
+            ("time_step", self.time_step.is_some()),
+            ("safety_factor", self.safety_factor.is_some()),
+            ("max_time_step", self.max_time_step.is_some()),
+            ("mass_scaling", self.mass_scaling.is_some()),
+            ("energy_drift_limit", self.energy_drift_limit.is_some()),
+        ]
+    }
+
+    /// The keys of the quasi-static solver alone, and whether each is given.
+    fn quasi_static_keys(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("tolerance", self.tolerance.is_some()),
+            ("initial_step", self.initial_step.is_some()),
+            ("max_step", self.max_step.is_some()),
+            ("newton_tolerance", self.newton_tolerance.is_some()),
+            ("max_newton_iterations", self.max_newton_iterations.is_some()),
+            ("linear_tolerance", self.linear_tolerance.is_some()),
+            ("max_linear_iterations", self.max_linear_iterations.is_some()),
+            ("drag_ratio", self.drag_ratio.is_some()),
+            ("smallest_overlap", self.smallest_overlap.is_some()),
+        ]
+    }
+
+    /// The quasi-static settings, from `from` s on, for a run to `end_time`, on top of
+    /// `params` (the temperature, skin and box stress filled in).
+    fn quasi_static(
+        &self,
+        from: f64,
+        end_time: f64,
+        mut params: NetworkParams,
+    ) -> Result<QuasiStatic, SpecError> {
+        let t = "numerics";
+        for (key, v) in [("initial_step", self.initial_step), ("max_step", self.max_step)] {
+            if let Some(v) = v {
+                check(
+                    t,
+                    key,
+                    v,
+                    |v| v > 0.0 && v <= end_time,
+                    &format!("a value in (0, end_time = {end_time}] s"),
+                )?;
+            }
+        }
+        if let (Some(first), Some(max)) = (self.initial_step, self.max_step)
+            && first > max
+        {
+            return Err(SpecError::out_of_range(
+                t,
+                "initial_step",
+                first,
+                format!("a value <= max_step = {max} s"),
+            ));
+        }
+        let p = &mut params;
+        p.tolerance = self.tolerance.unwrap_or(p.tolerance);
+        p.initial_step = self.initial_step.or(p.initial_step);
+        p.max_step = self.max_step.or(p.max_step);
+        p.newton_tolerance = self.newton_tolerance.unwrap_or(p.newton_tolerance);
+        p.max_newton_iterations = self.max_newton_iterations.unwrap_or(p.max_newton_iterations);
+        p.linear_tolerance = self.linear_tolerance.unwrap_or(p.linear_tolerance);
+        p.max_linear_iterations = self.max_linear_iterations.unwrap_or(p.max_linear_iterations);
+        p.drag_ratio = self.drag_ratio.unwrap_or(p.drag_ratio);
+        p.smallest_overlap = self.smallest_overlap.unwrap_or(p.smallest_overlap);
+        // The library's checks, named by the keys (its settings are called as they are).
+        params.validate().map_err(|e| SpecError::parameter(t, e))?;
+        Ok(QuasiStatic { from, params })
+    }
+}
+
+/// When a blend's `ramp` is over, s, for a run to `end_time` at `temperature`: the quasi-static
+/// solver takes over there. An error when that is not before the end of the run.
+fn ramp_end(ramp: &Ramp, temperature: &Schedule, end_time: f64) -> Result<f64, SpecError> {
+    let end = match *ramp {
+        Ramp::Time { start, duration } => Some(start + duration),
+        Ramp::Temperature { start, span } => first_time_at(temperature, start + span),
+    };
+    match end {
+        Some(t) if t < end_time => Ok(t.max(0.0)),
+        _ => Err(SpecError::inconsistent(
+            "numerics",
+            format!(
+                "model = \"quasi-static\" takes over from a blend law at the end of its ramp, \
+                 which {}: the run would stay dynamic (use model = \"dynamic\", or end the ramp \
+                 earlier)",
+                match end {
+                    Some(t) => format!("is at t = {t} s, not before end_time = {end_time} s"),
+                    None => "the temperature never reaches".to_owned(),
+                }
+            ),
+        )),
+    }
+}
+
+/// The first time from 0 on at which the piecewise-linear `schedule` reaches `value`.
+fn first_time_at(schedule: &Schedule, value: f64) -> Option<f64> {
+    let points = schedule.breakpoints();
+    if schedule.value(0.0) >= value {
+        return Some(0.0);
+    }
+    points.windows(2).find_map(|w| {
+        let ((t0, v0), (t1, v1)) = (w[0], w[1]);
+        (t1 > 0.0 && v0 < value && v1 >= value).then(|| (t0 + (value - v0) / (v1 - v0) * (t1 - t0)).max(0.0))
+    })
 }
 
 /// Most steps a scene with a fixed `time_step` may ask for (`end_time / time_step`).
