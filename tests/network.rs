@@ -4,10 +4,10 @@
 //! regularisation's size, and the errors of bad settings.
 
 use glam::DVec3;
+use sinterdem::material::Stiffness;
 use sinterdem::neighbour::Domain;
 use sinterdem::network::{NetworkError, NetworkParams, NetworkSolver};
 use sinterdem::pair::exact::ExactNeck;
-use sinterdem::material::Stiffness;
 use sinterdem::schedule::{Schedule, ScheduleSpec};
 use sinterdem::solver::{Particles, Wall, WallMotion};
 use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Sintering, SinteringParams};

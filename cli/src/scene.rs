@@ -630,15 +630,25 @@ pub fn main(args: &Args) -> Result<(), Failure> {
     match summary.stop {
         Stop::Finished => Ok(()),
         Stop::Failed(e) => Err(e.context("the run stopped").into()),
-        Stop::Interrupted(sig) => Err(Failure {
-            status: 128 + sig as u8,
-            error: anyhow!(
-                "interrupted by signal {sig} at t = {:.6e} s after step {}: checkpoint written to {}; continue with --resume",
-                summary.records.last().map_or(0.0, |r| r.time),
-                summary.steps,
-                saved.display()
-            ),
-        }),
+        Stop::Interrupted(sig) => {
+            let t = summary.records.last().map_or(0.0, |r| r.time);
+            let steps = summary.steps;
+            let error = if matches!(scene.model, Model::QuasiStatic(_)) {
+                anyhow!(
+                    "interrupted by signal {sig} at t = {t:.6e} s after step {steps}: the outputs so far are written; \
+                     a quasi-static run writes no checkpoint and cannot be resumed"
+                )
+            } else {
+                anyhow!(
+                    "interrupted by signal {sig} at t = {t:.6e} s after step {steps}: checkpoint written to {}; continue with --resume",
+                    saved.display()
+                )
+            };
+            Err(Failure {
+                status: 128 + sig as u8,
+                error,
+            })
+        }
     }
 }
 

@@ -376,7 +376,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
             let u = p.radius[a] + p.radius[b] - d.length();
             if u > 0.0 {
-                let kin = crate::geometry::Kinematics::new(u, 0.0, p.radius[a], p.radius[b], p.mass[a], p.mass[b]);
+                let kin =
+                    crate::geometry::Kinematics::new(u, 0.0, p.radius[a], p.radius[b], p.mass[a], p.mass[b]);
                 self.states[k] = law.activate(&kin, &step, 0.0).0;
             }
         }

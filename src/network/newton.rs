@@ -594,7 +594,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         assembly::residual(&extrapolated.set, &extrapolated.lin, &zero, &loads, &mut g);
         let force_scale = par::max(extrapolated.lin.len(), |k| {
             let f = &extrapolated.lin[k].force;
-            f.total.abs().max(f.driving.abs()).max(f.viscous.abs()).max(f.elastic.abs())
+            f.total
+                .abs()
+                .max(f.driving.abs())
+                .max(f.viscous.abs())
+                .max(f.elastic.abs())
         })
         .max(f64::MIN_POSITIVE);
         let box_b = set.box_border;

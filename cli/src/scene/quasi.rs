@@ -2,8 +2,8 @@
 //! solver from the start, or for a blend law the dynamic solver to the end of its ramp and the
 //! quasi-static solver from there (`NetworkSolver::from_dynamic`). The outputs are those of a
 //! dynamic run; the series rows fall exactly on the output times. The quasi-static solver
-//! writes no checkpoint: such a run cannot be resumed, and SIGINT/SIGTERM stop it at the next
-//! row with the outputs written so far.
+//! writes no checkpoint: such a run cannot be resumed, and SIGINT/SIGTERM stop it after the
+//! step under way, with the outputs written so far and a last row of that moment.
 
 use super::{
     Meter, Outputs, Run, Stop, Summary, advance_past, dynamic_loop, finish_outputs, initial_state,
@@ -108,7 +108,7 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
         if scene.snapshot_interval > 0.0 {
             next = next.min(p.next_snapshot);
         }
-        if let Err(e) = step_to(&mut net, next, &mut totals, &mut out) {
+        if let Err(e) = step_to(&mut net, next, &mut totals, &mut out, ctx.signal) {
             stop = Stop::Failed(e.into());
             break;
         }
@@ -145,14 +145,16 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
 }
 
 /// Steps the network one accepted step at a time to exactly `t`, adding each step's figures
-/// to `totals` and its length to the outputs' step range.
+/// to `totals` and its length to the outputs' step range; returns early, after a step, once
+/// `signal` is raised.
 fn step_to<L: ContactModel, W: ContactModel>(
     net: &mut NetworkSolver<L, W>,
     t: f64,
     totals: &mut Totals,
     out: &mut Outputs<'_>,
+    signal: &std::sync::atomic::AtomicUsize,
 ) -> Result<(), sinterdem::network::NetworkError> {
-    while net.time() < t {
+    while net.time() < t && signal.load(Ordering::Relaxed) == 0 {
         let (t0, steps) = (net.time(), net.steps());
         net.step_toward(t)?;
         if net.steps() == steps {
