@@ -77,7 +77,7 @@ pub struct SolverCheckpoint<S, WS = S> {
     pub layout: u32,
     /// [`ContactModel::name`] of the law of the run.
     pub law: String,
-    /// [`ContactModel::name`] of the wall law of the run (layout 4).
+    /// [`ContactModel::name`] of the wall law of the run (since layout 5).
     pub wall_law: String,
     particles: Particles,
     domain: Domain,
@@ -89,7 +89,7 @@ pub struct SolverCheckpoint<S, WS = S> {
     max_radius: f64,
     builds: u64,
     states: Vec<S>,
-    /// The particle-wall contact states, in the wall law's state (layout 4).
+    /// The particle-wall contact states, in the wall law's state (since layout 5).
     wall_states: Vec<Vec<WS>>,
     time: f64,
     dt: f64,
@@ -107,7 +107,7 @@ pub struct SolverCheckpoint<S, WS = S> {
     wall_damping: Vec<DVec3>,
     /// The drift monitor: its start, scale and count (layout 3).
     drift: Option<DriftMonitor>,
-    /// The automatic step's packing bound of its last refresh (layout 4 on).
+    /// The automatic step's packing bound of its last refresh (since layout 5).
     bound: PackingBound,
 }
 
