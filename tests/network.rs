@@ -4,13 +4,16 @@
 //! regularisation's size, and the errors of bad settings.
 
 use glam::DVec3;
+use sinterdem::material::{Damping, MaxwellParams, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::network::{NetworkError, NetworkParams, NetworkSolver};
 use sinterdem::pair::exact::ExactNeck;
-use sinterdem::material::Stiffness;
 use sinterdem::schedule::{Schedule, ScheduleSpec};
 use sinterdem::solver::{Particles, Wall, WallMotion};
-use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Sintering, SinteringParams};
+use sinterdem::{
+    ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell, MaxwellScheme, Sintering,
+    SinteringParams,
+};
 
 const R: f64 = 10e-6;
 
@@ -36,7 +39,7 @@ fn pair(r1: f64, r2: f64, u0: f64, params: NetworkParams) -> NetworkSolver<Sinte
 }
 
 /// The overlap of particles 0 and 1.
-fn overlap(net: &NetworkSolver<Sintering, KelvinVoigt>) -> f64 {
+fn overlap<W: ContactModel>(net: &NetworkSolver<Sintering, W>) -> f64 {
     let p = net.particles();
     p.radius[0] + p.radius[1] - (p.position[1] - p.position[0]).length()
 }
@@ -58,7 +61,7 @@ fn ramp() -> Schedule {
 /// `0.01 R_s` until the exact neck reaches `0.9 a_eq`, and returns the largest
 /// `|a/a_exact - 1|` over the accepted steps whose exact neck is in `[0.1 R_s, 0.9 a_eq]`,
 /// with the number of steps.
-fn against_exact(mut net: NetworkSolver<Sintering, KelvinVoigt>, load: f64) -> (f64, u64) {
+fn against_exact<W: ContactModel>(mut net: NetworkSolver<Sintering, W>, load: f64) -> (f64, u64) {
     let law = sintering();
     let p = net.particles();
     let (r1, r2) = (p.radius[0], p.radius[1]);
@@ -99,6 +102,239 @@ fn free_pair(r1: f64, r2: f64, temperature: Schedule, tolerance: f64, extrapolat
 }
 
 #[test]
+fn two_equal_spheres_follow_the_exact_neck() {
+    let (err, steps) = free_pair(R, R, Schedule::temperature(1673.0).unwrap(), 2e-5, true);
+    println!("free, equal: max |a/a_exact - 1| = {err:.3e} in {steps} steps");
+    assert!(err < 1e-5, "error {err:e}");
+}
+
+#[test]
+fn two_unequal_spheres_follow_the_exact_neck() {
+    let (err, steps) = free_pair(R, 2.5 * R, Schedule::temperature(1673.0).unwrap(), 2e-5, true);
+    println!("free, unequal: max |a/a_exact - 1| = {err:.3e} in {steps} steps");
+    assert!(err < 1e-5, "error {err:e}");
+}
+
+#[test]
+fn a_pair_under_a_temperature_ramp_follows_the_exact_neck() {
+    let (err, steps) = free_pair(R, R, ramp(), 2e-5, true);
+    println!("free, ramped T: max |a/a_exact - 1| = {err:.3e} in {steps} steps");
+    assert!(err < 1e-5, "error {err:e}");
+}
+
+/// The pair stacked along z between a fixed floor and a servo punch pressing with `load`:
+/// the punch is an unknown of each step, so the pair carries the load exactly. The walls'
+/// law is a stiff Maxwell spring (`eta` far beyond the run), which can carry the force the
+/// local extrapolation hands it (a Kelvin-Voigt contact's force is fixed by its overlap).
+#[test]
+fn a_pair_under_a_servo_wall_follows_the_exact_loaded_neck() {
+    let load = 1e-4;
+    let u0 = start_overlap(R, R);
+    let touch = 1e-3 * u0;
+    let x = vec![
+        DVec3::new(0.0, 0.0, R - touch),
+        DVec3::new(0.0, 0.0, 3.0 * R - touch - u0),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+    let area = 4.0 * R * R;
+    let servo = WallMotion::Servo {
+        pressure: Schedule::new("pressure", load / area, sinterdem::schedule::Sign::NonNegative).unwrap(),
+        gain: 1.0,
+        max_speed: 1.0,
+    };
+    let walls = vec![
+        Wall::new(DVec3::ZERO, DVec3::Z, WallMotion::Fixed, area).unwrap(),
+        Wall::new(
+            DVec3::new(0.0, 0.0, 4.0 * R - 2.0 * touch - u0),
+            -DVec3::Z,
+            servo,
+            area,
+        )
+        .unwrap(),
+    ];
+    let params = pair_params(2e-5, Schedule::temperature(1673.0).unwrap());
+    let spring = Maxwell::new(MaxwellParams {
+        stiffness: Stiffness::Constant(1e6),
+        viscosity: 1e30,
+        scheme: MaxwellScheme::Exponential,
+        elastic_damping: Damping::None,
+    })
+    .unwrap();
+    let net = NetworkSolver::new(sintering(), spring, p, Domain::unbounded(), walls, params).unwrap();
+    let (err, steps) = against_exact(net, load);
+    println!("servo load {load:e} N: max |a/a_exact - 1| = {err:.3e} in {steps} steps");
+    assert!(err < 1e-5, "error {err:e}");
+}
+
+/// A periodic FCC lattice of `cells^3` unit cells, spheres of radius `R` overlapping their 12
+/// neighbours by `u0`.
+fn fcc(cells: usize, u0: f64) -> (Particles, Domain) {
+    let d = 2.0 * R - u0;
+    let a = d * 2f64.sqrt();
+    let basis = [
+        DVec3::new(0.25, 0.25, 0.25),
+        DVec3::new(0.75, 0.75, 0.25),
+        DVec3::new(0.75, 0.25, 0.75),
+        DVec3::new(0.25, 0.75, 0.75),
+    ];
+    let mut x = Vec::new();
+    for i in 0..cells {
+        for j in 0..cells {
+            for k in 0..cells {
+                for b in basis {
+                    x.push((DVec3::new(i as f64, j as f64, k as f64) + b) * a);
+                }
+            }
+        }
+    }
+    let n = x.len();
+    let p = Particles::new(x, vec![DVec3::ZERO; n], vec![R; n], 5900.0, 1.0).unwrap();
+    let domain = Domain::periodic_box(DVec3::ZERO, DVec3::splat(cells as f64 * a)).unwrap();
+    (p, domain)
+}
+
+/// The neck `a` of every touching pair of the solver, from its overlap.
+fn necks(net: &NetworkSolver<Sintering, KelvinVoigt>) -> Vec<f64> {
+    let law = sintering();
+    let p = net.particles();
+    let mut a = Vec::new();
+    for pair in net.neighbour_list().pairs().iter() {
+        let (i, j) = (pair.i as usize, pair.j as usize);
+        let d = p.position[j] + net.domain().shift(pair.image) - p.position[i];
+        let u = 2.0 * R - d.length();
+        if u > 0.0 {
+            a.push(law.neck_radius(&Kinematics::new(u, 0.0, R, R, 1.0, 1.0)));
+        }
+    }
+    a
+}
+
+/// At 0 Pa every contact of the lattice is the free pair: each neck follows `pair::exact`
+/// over `a/R` in `[0.15, 0.4]`, and the box's mean stress stays at 0 to `1e-8` Pa.
+#[test]
+fn fcc_lattice_at_zero_stress_sinters_as_the_free_pair() {
+    let law = sintering();
+    let a0 = 0.1 * R;
+    let u0 = a0 * a0 / (2.0 * R);
+    let (p, domain) = fcc(2, u0);
+    let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    params.box_stress = Some(Schedule::new("box_stress", 0.0, sinterdem::schedule::Sign::Any).unwrap());
+    let mut net = NetworkSolver::new(law, wall_law(), p, domain, vec![], params).unwrap();
+    let kin = Kinematics::new(u0, 0.0, R, R, 1.0, 1.0);
+    let exact = ExactNeck::new(&law, &kin, 0.0).unwrap();
+    let temperature = Schedule::temperature(1673.0).unwrap();
+    let end = exact.time_at_neck(0.4 * R, &temperature);
+    let (mut worst, mut worst_stress, mut samples) = (0.0f64, 0.0f64, 0);
+    while net.time() < end {
+        net.step().unwrap();
+        worst_stress = worst_stress.max(net.mean_stress().abs());
+        let want = exact.neck_at(net.time(), &temperature);
+        if (0.15 * R..=0.4 * R).contains(&want) {
+            let a = necks(&net);
+            assert_eq!(
+                a.len(),
+                6 * net.particles().len(),
+                "every particle keeps its 12 contacts"
+            );
+            for ak in a {
+                worst = worst.max((ak / want - 1.0).abs());
+            }
+            samples += 1;
+        }
+    }
+    println!(
+        "FCC at 0 Pa: max |a/a_exact - 1| = {worst:.3e} over {samples} steps ({} steps), max |stress| = {worst_stress:.3e} Pa",
+        net.steps()
+    );
+    assert!(samples > 10);
+    assert!(worst < 1e-4, "neck error {worst:e}");
+    assert!(worst_stress <= 1e-8, "stress {worst_stress:e} Pa");
+}
+
+/// Under an isostatic stress `sigma` every contact carries `sigma d^2/(2 sqrt 2)`, and the
+/// box's mean stress equals `sigma` to `1e-8` relative at every step.
+#[test]
+fn fcc_lattice_under_box_stress_carries_the_isostatic_force() {
+    let law = sintering();
+    let a0 = 0.15 * R;
+    let u0 = a0 * a0 / (2.0 * R);
+    let (p, domain) = fcc(2, u0);
+    let sigma = 5e6;
+    let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    params.box_stress = Some(Schedule::new("box_stress", sigma, sinterdem::schedule::Sign::Any).unwrap());
+    let mut net = NetworkSolver::new(law, wall_law(), p, domain, vec![], params).unwrap();
+    let (mut worst_force, mut worst_stress) = (0.0f64, 0.0f64);
+    while net.time() < 3600.0 {
+        net.step().unwrap();
+        worst_stress = worst_stress.max((net.mean_stress() / sigma - 1.0).abs());
+        let p = net.particles();
+        for (k, pair) in net.neighbour_list().pairs().iter().enumerate() {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            let d = (p.position[j] + net.domain().shift(pair.image) - p.position[i]).length();
+            if d < 2.0 * R {
+                let want = sigma * d * d / (2.0 * 2f64.sqrt());
+                worst_force = worst_force.max((net.pair_forces()[k] / want - 1.0).abs());
+            }
+        }
+    }
+    let a = necks(&net)[0];
+    println!(
+        "FCC at {sigma:e} Pa: max |F/F_iso - 1| = {worst_force:.3e}, max |stress/target - 1| = {worst_stress:.3e}          ({} steps, t = {:.3e} s, a/R = {:.3})",
+        net.steps(),
+        net.time(),
+        a / R
+    );
+    assert!(a > 0.2 * R, "the lattice densified");
+    assert!(worst_force < 1e-4, "force error {worst_force:e}");
+    assert!(worst_stress <= 1e-8, "stress error {worst_stress:e}");
+}
+
+#[test]
+fn bad_settings_are_typed_errors_naming_the_setting() {
+    let cases: [(&str, fn(&mut NetworkParams)); 7] = [
+        ("tolerance", |p| p.tolerance = 0.0),
+        ("tolerance", |p| p.tolerance = f64::NAN),
+        ("newton_tolerance", |p| p.newton_tolerance = 1.0),
+        ("drag_ratio", |p| p.drag_ratio = 0.0),
+        ("smallest_overlap", |p| p.smallest_overlap = -1.0),
+        ("initial_step", |p| p.initial_step = Some(-1.0)),
+        ("skin", |p| p.skin = 0.0),
+    ];
+    for (name, spoil) in cases {
+        let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+        spoil(&mut params);
+        let x = vec![DVec3::ZERO, DVec3::new(2.0 * R - 1e-9, 0.0, 0.0)];
+        let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+        match NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params) {
+            Err(NetworkError::Parameter(e)) => {
+                assert_eq!(e.parameter, name);
+                let text = e.to_string();
+                assert!(text.contains(name) && text.contains("expected"), "{text}");
+            }
+            other => panic!("{name}: expected a parameter error, got {other:?}"),
+        }
+    }
+    // A box stress needs a periodic box.
+    let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    params.box_stress = Some(Schedule::temperature(1.0).unwrap());
+    let x = vec![DVec3::ZERO, DVec3::new(2.0 * R - 1e-9, 0.0, 0.0)];
+    let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+    let e = NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params).unwrap_err();
+    assert!(e.to_string().contains("box_stress periodic axes"), "{e}");
+    // A non-finite end time.
+    let mut net = pair(
+        R,
+        R,
+        1e-9,
+        pair_params(1e-4, Schedule::temperature(1673.0).unwrap()),
+    );
+    assert!(matches!(
+        net.step_until(f64::NAN),
+        Err(NetworkError::Parameter(_))
+    ));
+}
+
+#[test]
 #[ignore]
 fn probe_pair() {
     for extrapolate in [false, true] {
@@ -107,4 +343,139 @@ fn probe_pair() {
             eprintln!("extrapolate {extrapolate} tol {tol:e}: error {err:.3e} in {steps} steps");
         }
     }
+}
+
+/// The FCC lattice with every sphere moved by up to `jitter` (m) at random: a disordered
+/// network, all contacts kept.
+fn jittered_fcc(cells: usize, u0: f64, jitter: f64, seed: u64) -> (Particles, Domain) {
+    let (p, domain) = fcc(cells, u0);
+    let mut rng = sinterdem::reference::SplitMix64::new(seed);
+    let x: Vec<DVec3> = p.position.iter().map(|x| *x + rng.vector() * jitter).collect();
+    let n = x.len();
+    (
+        Particles::new(x, vec![DVec3::ZERO; n], vec![R; n], 5900.0, 1.0).unwrap(),
+        domain,
+    )
+}
+
+fn box_params(tolerance: f64, sigma: f64) -> NetworkParams {
+    let mut params = pair_params(tolerance, Schedule::temperature(1673.0).unwrap());
+    params.box_stress = Some(Schedule::new("box_stress", sigma, sinterdem::schedule::Sign::Any).unwrap());
+    params
+}
+
+/// 500 spheres (3000 contacts: two chunks of the contact passes) of a disordered lattice, 12
+/// steps on 1, 2 and 3 rayon threads: the same bits in positions, velocities, forces, the box
+/// and the pair forces.
+#[cfg(feature = "parallel")]
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let a0 = 0.1 * R;
+    let (p, domain) = jittered_fcc(5, a0 * a0 / (2.0 * R), 0.02 * a0 * a0 / (2.0 * R), 3);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut net = NetworkSolver::new(
+                sintering(),
+                wall_law(),
+                p.clone(),
+                domain,
+                vec![],
+                box_params(1e-3, 0.0),
+            )
+            .unwrap();
+            for _ in 0..12 {
+                net.step().unwrap();
+            }
+            let bits =
+                |v: &[DVec3]| -> Vec<[u64; 3]> { v.iter().map(|p| p.to_array().map(f64::to_bits)).collect() };
+            (
+                bits(&net.particles().position),
+                bits(&net.particles().velocity),
+                bits(&net.particles().force),
+                net.domain().hi().to_array().map(f64::to_bits),
+                net.pair_forces().iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+                net.time().to_bits(),
+                net.report().linear_iterations,
+            )
+        })
+    };
+    let one = run(1);
+    assert!(
+        one.4.len() > 2048,
+        "more than one chunk of contacts: {}",
+        one.4.len()
+    );
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
+
+/// The regularisations change the results by less than 1e-4: a disordered lattice with a
+/// rattler (a small sphere in an octahedral hole, touching nothing) and a few spheres taken
+/// out (under-coordinated neighbours), sintered at 0 Pa with the default drag and smallest
+/// overlap, then with each 100 times larger.
+#[test]
+fn the_regularisation_changes_results_by_less_than_1e_4() {
+    let a0 = 0.1 * R;
+    let u0 = a0 * a0 / (2.0 * R);
+    let (p, domain) = jittered_fcc(3, u0, 0.02 * u0, 7);
+    let d = 2.0 * R - u0;
+    let mut x: Vec<DVec3> = p
+        .position
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(k, _)| k % 17 != 5)
+        .map(|(_, x)| x)
+        .collect();
+    let mut r = vec![R; x.len()];
+    // The octahedral hole at the cell's centre, (0.75, 0.75, 0.75) a from the basis offset.
+    x.push(DVec3::splat(0.75 * d * 2f64.sqrt()) + DVec3::new(0.0, 0.0, 0.0));
+    r.push(0.3 * R);
+    let n = x.len();
+    let p = Particles::new(x, vec![DVec3::ZERO; n], r, 5900.0, 1.0).unwrap();
+    let run = |drag: f64, smallest: f64| {
+        let mut params = box_params(1e-4, 0.0);
+        params.drag_ratio = drag;
+        params.smallest_overlap = smallest;
+        let mut net = NetworkSolver::new(sintering(), wall_law(), p.clone(), domain, vec![], params).unwrap();
+        net.step_until(2.0 * 3600.0).unwrap();
+        let rattler = net.particles().position[n - 1];
+        (
+            net.relative_density(),
+            net.mean_neck_radius(),
+            rattler,
+            net.coordination(),
+        )
+    };
+    let base = run(
+        sinterdem::network::DEFAULT_DRAG_RATIO,
+        sinterdem::network::DEFAULT_SMALLEST_NECK,
+    );
+    let dragged = run(
+        100.0 * sinterdem::network::DEFAULT_DRAG_RATIO,
+        sinterdem::network::DEFAULT_SMALLEST_NECK,
+    );
+    let floored = run(
+        sinterdem::network::DEFAULT_DRAG_RATIO,
+        100.0 * sinterdem::network::DEFAULT_SMALLEST_NECK,
+    );
+    for (name, other) in [("drag x100", dragged), ("smallest overlap x100", floored)] {
+        let density = (other.0 / base.0 - 1.0).abs();
+        let neck = (other.1 / base.1 - 1.0).abs();
+        println!("{name}: relative density changed by {density:.3e}, mean neck by {neck:.3e}");
+        assert!(density < 1e-4 && neck < 1e-4, "{name}: {density:e}, {neck:e}");
+    }
+    println!(
+        "densified from {:.4} (coordination {:.3})",
+        p.volume() / domain.period().element_product(),
+        base.3
+    );
+    assert!(
+        base.0 > p.volume() / domain.period().element_product() * 1.01,
+        "it sintered"
+    );
 }

@@ -267,6 +267,8 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
     params: NetworkParams,
     list: VerletList,
     states: Vec<L::State>,
+    /// Normal force of each listed pair at the end of the last step, N (0 apart).
+    pair_forces: Vec<f64>,
     /// Per wall, one state per particle.
     wall_states: Vec<Vec<W::State>>,
     time: f64,
@@ -342,6 +344,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             params,
             list,
             states: Vec::new(),
+            pair_forces: Vec::new(),
             time: 0.0,
             dt,
             steps: 0,
@@ -376,7 +379,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
             let u = p.radius[a] + p.radius[b] - d.length();
             if u > 0.0 {
-                let kin = crate::geometry::Kinematics::new(u, 0.0, p.radius[a], p.radius[b], p.mass[a], p.mass[b]);
+                let kin =
+                    crate::geometry::Kinematics::new(u, 0.0, p.radius[a], p.radius[b], p.mass[a], p.mass[b]);
                 self.states[k] = law.activate(&kin, &step, 0.0).0;
             }
         }
@@ -472,6 +476,19 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             L::State::default(),
         )?;
         self.states = states;
+        let mut forces = Vec::new();
+        if self.pair_forces.len() == self.list.previous().len() {
+            carry_over(
+                self.list.previous(),
+                &self.pair_forces,
+                self.list.pairs(),
+                &mut forces,
+                0.0,
+            )?;
+        } else {
+            forces.resize(self.list.pairs().len(), 0.0);
+        }
+        self.pair_forces = forces;
         Ok(())
     }
 }

@@ -183,8 +183,14 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             if !(residual.is_finite() && stress_error.is_finite()) {
                 return Err(("a force or the residual is not finite", newton, linear_its));
             }
-            let floor = par::max(lin.len(), |k| lin[k].tangent) * position_roundoff / force_scale;
-            if residual <= self.params.newton_tolerance.max(floor) && stress_error <= stress_tolerance {
+            let k_max = par::max(lin.len(), |k| lin[k].tangent);
+            let floor = k_max * position_roundoff / force_scale;
+            // The same round-off in the mean stress: `sqrt(N)` contacts of `k_max eps |x| |d|`.
+            let stress_floor =
+                k_max * 0.25 * position_roundoff * set.ell * (lin.len() as f64).sqrt() / (3.0 * volume);
+            if residual <= self.params.newton_tolerance.max(floor)
+                && stress_error <= stress_tolerance.max(stress_floor)
+            {
                 return Ok(Solution {
                     set,
                     lin,
@@ -594,7 +600,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         assembly::residual(&extrapolated.set, &extrapolated.lin, &zero, &loads, &mut g);
         let force_scale = par::max(extrapolated.lin.len(), |k| {
             let f = &extrapolated.lin[k].force;
-            f.total.abs().max(f.driving.abs()).max(f.viscous.abs()).max(f.elastic.abs())
+            f.total
+                .abs()
+                .max(f.driving.abs())
+                .max(f.viscous.abs())
+                .max(f.elastic.abs())
         })
         .max(f64::MIN_POSITIVE);
         let box_b = set.box_border;

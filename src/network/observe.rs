@@ -26,8 +26,16 @@ pub(super) struct Stats {
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// The statistics of a converged step (its contacts at the end of it, states advanced).
-    pub(super) fn stats_of(&self, sol: &Solution) -> Stats {
+    pub(super) fn stats_of(&mut self, sol: &Solution) -> Stats {
         let mut s = Stats::default();
+        self.pair_forces.iter_mut().for_each(|f| *f = 0.0);
+        for (c, l) in sol.set.contacts.iter().zip(&sol.lin) {
+            if let Partner::Particle { pair, .. } = c.partner {
+                if l.overlap > 0.0 {
+                    self.pair_forces[pair as usize] = l.force.total;
+                }
+            }
+        }
         for (c, l) in sol.set.contacts.iter().zip(&sol.lin) {
             if l.overlap <= 0.0 {
                 continue;
@@ -132,6 +140,13 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     #[must_use]
     pub fn states(&self) -> &[L::State] {
         &self.states
+    }
+
+    /// The normal force (N, compression positive) of each listed pair at the end of the last
+    /// step, parallel to the neighbour list's pairs; 0 for pairs not in contact.
+    #[must_use]
+    pub fn pair_forces(&self) -> &[f64] {
+        &self.pair_forces
     }
 
     /// The neighbour list.
