@@ -45,7 +45,7 @@ pub(crate) fn pcg(
     while it < max_iterations && rr > target {
         op.apply(&p, &mut ap);
         let pap = p.dot(&ap);
-        if !(pap > 0.0) {
+        if pap.is_nan() || pap <= 0.0 {
             break;
         }
         let alpha = rz / pap;

@@ -332,7 +332,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             if last {
                 dt = t_limit - self.time;
             }
-            if !(dt > 4.0 * f64::EPSILON * self.time.abs().max(f64::MIN_POSITIVE)) || rejected > 200 {
+            if dt.is_nan()
+                || dt <= 4.0 * f64::EPSILON * self.time.abs().max(f64::MIN_POSITIVE)
+                || rejected > 200
+            {
                 return Err(NetworkError::NoBalance {
                     time: self.time,
                     dt,
@@ -368,8 +371,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             for s in [&big, &half, &two] {
                 newton += s.newton;
                 linear_its += s.linear;
-                for q in 0..3 {
-                    times[q] += s.times[q];
+                for (t, st) in times.iter_mut().zip(&s.times) {
+                    *t += st;
                 }
             }
             let err = self.error_estimate(&big, &two);

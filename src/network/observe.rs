@@ -30,10 +30,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let mut s = Stats::default();
         self.pair_forces.iter_mut().for_each(|f| *f = 0.0);
         for (c, l) in sol.set.contacts.iter().zip(&sol.lin) {
-            if let Partner::Particle { pair, .. } = c.partner {
-                if l.overlap > 0.0 {
-                    self.pair_forces[pair as usize] = l.force.total;
-                }
+            if let Partner::Particle { pair, .. } = c.partner
+                && l.overlap > 0.0
+            {
+                self.pair_forces[pair as usize] = l.force.total;
             }
         }
         for (c, l) in sol.set.contacts.iter().zip(&sol.lin) {
