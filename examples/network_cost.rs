@@ -4,8 +4,8 @@
 //!
 //! `cargo run --release --example network_cost -- 1000 10000`
 use glam::DVec3;
-use sinterdem::network::{NetworkParams, NetworkSolver};
 use sinterdem::neighbour::Domain;
+use sinterdem::network::{NetworkParams, NetworkSolver};
 use sinterdem::reference::SplitMix64;
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::solver::Particles;
@@ -32,7 +32,10 @@ fn main() {
             for j in 0..cells {
                 for k in 0..cells {
                     for b in basis {
-                        x.push((DVec3::new(i as f64, j as f64, k as f64) + b) * lattice + rng.vector() * 0.02 * u0);
+                        x.push(
+                            (DVec3::new(i as f64, j as f64, k as f64) + b) * lattice
+                                + rng.vector() * 0.02 * u0,
+                        );
                     }
                 }
             }
