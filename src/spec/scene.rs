@@ -218,7 +218,7 @@ pub struct Scene {
     pub wall_law: WallLaw,
     /// The solver that runs the scene (`[numerics] model`). Under a quasi-static model from
     /// the start, the dynamic settings below are their defaults, unused, [`Scene::box_control`]
-    /// is `None` (the box target is [`QuasiStatic::box_stress`]), and a servo wall's `gain`
+    /// is `None` (the box target is the `box_stress` of [`QuasiStatic::params`]), and a servo wall's `gain`
     /// and `max_speed` are unused (1 and `f64::MAX`): the wall is in force balance.
     pub model: Model,
     /// Temperature history, K.
