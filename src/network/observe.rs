@@ -216,22 +216,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// there are such walls, else the domain's length.
     #[must_use]
     pub fn extents(&self) -> DVec3 {
-        let mut e = self.domain.hi() - self.domain.lo();
-        for axis in 0..3 {
-            let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
-            for w in &self.walls {
-                let c = w.normal[axis];
-                if c > 1.0 - 1e-12 {
-                    low = low.max(w.point[axis]);
-                } else if c < -1.0 + 1e-12 {
-                    high = high.min(w.point[axis]);
-                }
-            }
-            if low.is_finite() && high.is_finite() {
-                e[axis] = high - low;
-            }
-        }
-        e
+        crate::solver::extents(&self.domain, &self.walls)
     }
 
     /// Volume the particles occupy, m^3: the product of the [`extents`](Self::extents).

@@ -42,6 +42,7 @@ pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
 pub use step_bound::{POWER_ITERATIONS, PackingBound, STEP_BOUND_INTERVAL};
+pub(crate) use walls::extents;
 pub use walls::{Wall, WallMotion};
 
 use crate::error::{ParameterError, positive};
@@ -874,22 +875,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// there are such walls, else the domain's length.
     #[must_use]
     pub fn extents(&self) -> DVec3 {
-        let mut e = self.domain.hi() - self.domain.lo();
-        for axis in 0..3 {
-            let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
-            for w in &self.walls {
-                let c = w.normal[axis];
-                if c > 1.0 - 1e-12 {
-                    low = low.max(w.point[axis]);
-                } else if c < -1.0 + 1e-12 {
-                    high = high.min(w.point[axis]);
-                }
-            }
-            if low.is_finite() && high.is_finite() {
-                e[axis] = high - low;
-            }
-        }
-        e
+        walls::extents(&self.domain, &self.walls)
     }
 
     /// Volume in m^3 the particles occupy: the product of the [`extents`](Self::extents).

@@ -130,3 +130,25 @@ impl Wall {
         self.point += self.velocity() * dt;
     }
 }
+
+/// Extents per axis in m of the space between `walls` in `domain`: the gap between two
+/// opposing axis-aligned walls where there are such walls, else the domain's length (what the
+/// solvers' `extents` report, and their volume and wall pressures are taken over).
+pub(crate) fn extents(domain: &crate::neighbour::Domain, walls: &[Wall]) -> DVec3 {
+    let mut e = domain.hi() - domain.lo();
+    for axis in 0..3 {
+        let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
+        for w in walls {
+            let c = w.normal[axis];
+            if c > 1.0 - 1e-12 {
+                low = low.max(w.point[axis]);
+            } else if c < -1.0 + 1e-12 {
+                high = high.min(w.point[axis]);
+            }
+        }
+        if low.is_finite() && high.is_finite() {
+            e[axis] = high - low;
+        }
+    }
+    e
+}
