@@ -285,23 +285,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             mean_overlap: self.mean_overlap(),
             temperature: self.temperature(),
             mean_stress: self.mean_stress(),
-            walls: self
-                .walls
-                .iter()
-                .map(|w| {
-                    let force = -w.force().dot(w.normal);
-                    let axis = (0..3).find(|&a| w.normal[a].abs() > 1.0 - 1e-12);
-                    let pressure = match axis {
-                        Some(a) => force * extent[a] / extent.element_product(),
-                        None => w.pressure(),
-                    };
-                    WallRecord {
-                        force,
-                        pressure,
-                        position: w.point.dot(w.normal.abs()),
-                    }
-                })
-                .collect(),
+            walls: self.walls.iter().map(|w| WallRecord::of(w, extent)).collect(),
         }
     }
 

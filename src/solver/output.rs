@@ -60,6 +60,24 @@ pub struct WallRecord {
     pub position: f64,
 }
 
+impl WallRecord {
+    /// The record of wall `w` in a space of `extent` (m per axis, the solvers' `extents`):
+    /// an axis-aligned wall's pressure is its push over the product of the two other extents.
+    pub(crate) fn of(w: &super::Wall, extent: DVec3) -> Self {
+        let force = -w.force().dot(w.normal);
+        let axis = (0..3).find(|&a| w.normal[a].abs() > 1.0 - 1e-12);
+        let pressure = match axis {
+            Some(a) => force * extent[a] / extent.element_product(),
+            None => w.pressure(),
+        };
+        Self {
+            force,
+            pressure,
+            position: w.point.dot(w.normal.abs()),
+        }
+    }
+}
+
 /// One row of the time series: what a [`SeriesWriter`] writes, taken from a solver.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -118,23 +136,7 @@ impl SeriesRecord {
             mean_overlap: mean_overlap(solver),
             temperature: solver.temperature(),
             mean_stress: solver.mean_stress(),
-            walls: solver
-                .walls()
-                .iter()
-                .map(|w| {
-                    let force = -w.force().dot(w.normal);
-                    let axis = (0..3).find(|&a| w.normal[a].abs() > 1.0 - 1e-12);
-                    let pressure = match axis {
-                        Some(a) => force * extent[a] / extent.element_product(),
-                        None => w.pressure(),
-                    };
-                    WallRecord {
-                        force,
-                        pressure,
-                        position: w.point.dot(w.normal.abs()),
-                    }
-                })
-                .collect(),
+            walls: solver.walls().iter().map(|w| WallRecord::of(w, extent)).collect(),
         }
     }
 
