@@ -263,6 +263,14 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         (state, if w >= 1.0 { fb } else { mix(w, &fa, &fb) })
     }
 
+    fn has_driving(&self) -> bool {
+        self.first.has_driving() || self.second.has_driving()
+    }
+
+    fn reads_effective_radius(&self) -> bool {
+        self.first.reads_effective_radius() || self.second.reads_effective_radius()
+    }
+
     fn prepare(&mut self, step: &Step) {
         self.first.prepare(step);
         self.second.prepare(step);

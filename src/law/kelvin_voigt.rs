@@ -78,6 +78,16 @@ impl ContactModel for KelvinVoigt {
         "kelvin-voigt"
     }
 
+    /// No driving force.
+    fn has_driving(&self) -> bool {
+        false
+    }
+
+    /// Only the Hertz-linearised stiffness reads the effective radius.
+    fn reads_effective_radius(&self) -> bool {
+        matches!(self.params.stiffness, crate::material::Stiffness::Hertz { .. })
+    }
+
     #[inline]
     fn evaluate(&self, kin: &Kinematics, _state: &mut (), _step: &Step) -> ContactForce {
         if !kin.in_contact() {

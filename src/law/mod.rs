@@ -294,6 +294,23 @@ pub trait ContactModel: Clone + Send + Sync {
         let _ = step;
     }
 
+    /// Whether [`evaluate`](Self::evaluate) can return a nonzero
+    /// [`ContactForce::driving`]. A law that returns `false` must always return a zero driving
+    /// part: a solver then keeps no per-particle driving forces for its energy books. The
+    /// default, `true`, is always correct.
+    fn has_driving(&self) -> bool {
+        true
+    }
+
+    /// Whether [`evaluate`](Self::evaluate) (and [`stored_energy`](Self::stored_energy),
+    /// [`neck_radius`](Self::neck_radius), [`state_step_limit`](Self::state_step_limit))
+    /// read [`Kinematics::effective_radius`]. A law that returns `false` must give the same
+    /// result whatever that field holds: a solver may then skip computing it (three divisions
+    /// per contact) and pass NaN instead. The default, `true`, is always correct.
+    fn reads_effective_radius(&self) -> bool {
+        true
+    }
+
     /// Starts this law on a contact that already carries `force` (N) from another law, so that
     /// a switch to it is continuous. Returns the new state and the force now, without advancing
     /// time. The default (for laws whose force is fixed by the kinematics alone) evaluates from

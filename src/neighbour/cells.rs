@@ -22,7 +22,8 @@ use glam::DVec3;
 /// Every pair is decided by the same kernel as [`BruteForce`](super::BruteForce), oriented
 /// `i < j` as there: the two produce identical lists.
 ///
-/// All work buffers are kept between searches. After a search, [`CellList::cell_order`] gives
+/// The work buffers are freed after each search (a Verlet list searches once in many steps,
+/// and they would hold about as much memory as the list). After a search, [`CellList::cell_order`] gives
 /// the particles sorted by cell: a solver that permutes its particle arrays into this order
 /// before the next search gets neighbours close in memory.
 ///
@@ -57,14 +58,10 @@ pub struct CellList {
     sorted_r: Vec<f64>,
     /// Per axis and cell coordinate: the number of distinct adjacent coordinates, then them.
     adjacent: [Vec<[u32; 4]>; 3],
-    /// The pairs found, in cell order, before sorting by `(i, j)`.
-    found: Vec<(u32, u32, Image)>,
     /// Positions, radii and indices of the particles of one cell and its adjacent cells.
     block_x: Vec<DVec3>,
     block_r: Vec<f64>,
     block_id: Vec<u32>,
-    /// Scratch of the final sort: `(j, image)` in list order.
-    placed: Vec<(u32, Image)>,
 }
 
 /// How one axis maps positions to cell coordinates.
@@ -249,24 +246,60 @@ impl NeighbourSearch for CellList {
         let cutoff = max_cutoff(radii, skin);
         let maps = self.grid(domain, positions, cutoff);
         self.bin(&maps, positions, radii);
-        self.found.clear();
+        // Two passes over the same pairs: count them per particle, then put each in its
+        // place in the list (no buffer of the pairs besides the list itself).
+        out.begin_counting(n);
         if cutoff > 0.0 {
             // No pair can be closer than a cutoff of zero; otherwise search.
-            self.find_pairs(domain)?;
+            let found = self.find_pairs(domain, |i, _, _| out.count(i));
+            if let Err(e) = found {
+                out.clear();
+                self.release_scratch();
+                return Err(e);
+            }
         }
-        out.assemble(n, &self.found, &mut self.cursor, &mut self.placed)
+        let mut cursor = core::mem::take(&mut self.cursor);
+        if let Err(e) = out.end_counting(&mut cursor) {
+            self.release_scratch();
+            return Err(e);
+        }
+        if cutoff > 0.0 {
+            // The same search again: it found no image out of range the first time.
+            let _ = self.find_pairs(domain, |i, j, image| out.place(&mut cursor, i, j, image));
+        }
+        out.end_placing();
+        self.release_scratch();
+        Ok(())
     }
 }
 
 impl CellList {
-    /// Every pair within its cutoff into `found`, in cell order.
+    /// Frees the work buffers of a search (all but [`cell_order`](Self::cell_order) and the
+    /// small per-axis tables): between two builds of a Verlet list they would hold about as
+    /// much memory as the pair list itself, for a search that runs once in many steps.
+    fn release_scratch(&mut self) {
+        self.cell_of = Vec::new();
+        self.cell_start = Vec::new();
+        self.cursor = Vec::new();
+        self.sorted_x = Vec::new();
+        self.sorted_r = Vec::new();
+        self.block_x = Vec::new();
+        self.block_r = Vec::new();
+        self.block_id = Vec::new();
+    }
+
+    /// Every pair within its cutoff to `emit` as `(i, j, image)`, `i < j`, in cell order.
     ///
     /// For each cell the particles of the cell itself and of its distinct adjacent cells of
     /// higher index are gathered into one contiguous block, the cell's own first; each own
     /// particle is then tested against the rest of the block after it. So every unordered pair
     /// of cells, and so every pair of particles, is tested once, in long branch-free inner
     /// loops over contiguous data.
-    fn find_pairs(&mut self, domain: &Domain) -> Result<(), NeighbourError> {
+    fn find_pairs(
+        &mut self,
+        domain: &Domain,
+        mut emit: impl FnMut(u32, u32, Image),
+    ) -> Result<(), NeighbourError> {
         let [nx, ny, _] = self.dims;
         let skin = self.skin;
         let Self {
@@ -275,7 +308,6 @@ impl CellList {
             sorted_x,
             sorted_r,
             adjacent: [ax, ay, az],
-            found,
             block_x,
             block_r,
             block_id,
@@ -327,7 +359,7 @@ impl CellList {
                             if let Some(n) = domain.within(xa, xb, ra + rb + skin) {
                                 let (i, j, n) = if a < b { (a, b, n) } else { (b, a, -n) };
                                 match to_image(n) {
-                                    Ok(image) => found.push((i, j, image)),
+                                    Ok(image) => emit(i, j, image),
                                     Err(axis) => {
                                         overflow.get_or_insert(NeighbourError::ImageOutOfRange {
                                             i: i as usize,

@@ -191,46 +191,66 @@ impl PairList {
         self.offsets.clear();
     }
 
-    /// Replaces the list with the pairs `(i, j, image)` of `found` (each `i < j < count`, each
-    /// pair once, in any order) among `count` particles: a counting sort by `i`, then a sort of
-    /// each particle's neighbours by `j`. `cursor` and `placed` are scratch.
-    pub(crate) fn assemble(
-        &mut self,
-        count: usize,
-        found: &[(u32, u32, Image)],
-        cursor: &mut Vec<u32>,
-        placed: &mut Vec<(u32, Image)>,
-    ) -> Result<(), NeighbourError> {
+    /// Starts a list for `count` particles built in two passes over the same pairs: first
+    /// [`count`](Self::count) for each pair, then [`end_counting`](Self::end_counting), then
+    /// [`place`](Self::place) for each pair again (each `i < j < count`, each pair once, in
+    /// any order, the same pairs as counted), then [`end_placing`](Self::end_placing). No
+    /// buffer of the pairs is needed besides the list itself.
+    pub(crate) fn begin_counting(&mut self, count: usize) {
         self.clear();
-        let max = u32::MAX as usize;
-        if found.len() > max {
-            return Err(NeighbourError::TooManyPairs { max });
-        }
         self.offsets.resize(count + 1, 0);
-        for &(i, _, _) in found {
-            self.offsets[i as usize + 1] += 1;
-        }
+    }
+
+    /// Counts one pair of particle `i` (first pass).
+    #[inline(always)]
+    pub(crate) fn count(&mut self, i: u32) {
+        self.offsets[i as usize + 1] += 1;
+    }
+
+    /// Ends the first pass: the offsets, the list's storage, and `cursor` (scratch) set for
+    /// the second.
+    pub(crate) fn end_counting(&mut self, cursor: &mut Vec<u32>) -> Result<(), NeighbourError> {
+        let max = u32::MAX as usize;
+        let count = self.offsets.len() - 1;
+        let mut total = 0usize;
         for i in 0..count {
-            self.offsets[i + 1] += self.offsets[i];
+            total += self.offsets[i + 1] as usize;
+            if total > max {
+                self.clear();
+                return Err(NeighbourError::TooManyPairs { max });
+            }
+            self.offsets[i + 1] = total as u32;
         }
         cursor.clear();
         cursor.extend_from_slice(&self.offsets[..count]);
-        placed.clear();
-        placed.resize(found.len(), (0, Image::ZERO));
-        for &(i, j, image) in found {
-            let slot = &mut cursor[i as usize];
-            placed[*slot as usize] = (j, image);
-            *slot += 1;
-        }
-        self.i.reserve(found.len());
+        self.j.resize(total, 0);
+        self.images.resize(total, Image::ZERO);
+        Ok(())
+    }
+
+    /// Puts pair `(i, j)` in its place (second pass).
+    #[inline(always)]
+    pub(crate) fn place(&mut self, cursor: &mut [u32], i: u32, j: u32, image: Image) {
+        let slot = &mut cursor[i as usize];
+        self.j[*slot as usize] = j;
+        self.images[*slot as usize] = image;
+        *slot += 1;
+    }
+
+    /// Ends the second pass: each particle's neighbours sorted by `j`, and the `i` column.
+    pub(crate) fn end_placing(&mut self) {
+        let count = self.offsets.len() - 1;
+        self.i.reserve_exact(self.j.len());
+        let mut long = Vec::new();
         for i in 0..count {
             let range = self.range(i);
-            placed[range.clone()].sort_unstable_by_key(|&(j, _)| j);
+            sort_by_j(
+                &mut self.j[range.clone()],
+                &mut self.images[range.clone()],
+                &mut long,
+            );
             self.i.extend(core::iter::repeat_n(i as u32, range.len()));
         }
-        self.j.extend(placed.iter().map(|&(j, _)| j));
-        self.images.extend(placed.iter().map(|&(_, image)| image));
-        Ok(())
     }
 
     /// Starts a list for `count` particles: the builder then pushes the pairs of particle 0,
@@ -320,4 +340,29 @@ pub fn carry_over<S: Copy>(
         }
     }
     Ok(kept)
+}
+
+/// Sorts one particle's neighbours `j` (distinct) ascending, their images along: an insertion
+/// sort for the few neighbours of a packing, a sort through `long` (scratch) beyond 32.
+fn sort_by_j(j: &mut [u32], images: &mut [Image], long: &mut Vec<(u32, Image)>) {
+    if j.len() > 32 {
+        long.clear();
+        long.extend(j.iter().copied().zip(images.iter().copied()));
+        long.sort_unstable_by_key(|&(jj, _)| jj);
+        for ((jj, im), &(a, b)) in j.iter_mut().zip(images.iter_mut()).zip(long.iter()) {
+            (*jj, *im) = (a, b);
+        }
+        return;
+    }
+    for a in 1..j.len() {
+        let (key, image) = (j[a], images[a]);
+        let mut b = a;
+        while b > 0 && j[b - 1] > key {
+            j[b] = j[b - 1];
+            images[b] = images[b - 1];
+            b -= 1;
+        }
+        j[b] = key;
+        images[b] = image;
+    }
 }

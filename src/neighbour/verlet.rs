@@ -143,6 +143,13 @@ impl<S: NeighbourSearch> VerletList<S> {
         &self.previous
     }
 
+    /// Frees the list of the build before the last one ([`previous`](Self::previous) is
+    /// empty afterwards), for a caller with no per-pair state to carry over: it then holds
+    /// one pair list between builds instead of two. The next build allocates its list anew.
+    pub fn release_previous(&mut self) {
+        self.previous = PairList::new();
+    }
+
     /// The positions of the last build (empty before the first), for a solver that fuses the
     /// displacement check into its own pass over the particles: in the domain of the build, a
     /// rebuild is due once `(x - x_ref).length_squared() > (skin/2)^2` for some particle.

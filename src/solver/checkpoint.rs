@@ -2,7 +2,7 @@
 
 use super::{
     ContactStats, Energy, PackingBound, Particles, Solver, SolverError, SolverParams, Wall,
-    free_flight_distance, index_by_id, parallel, step_bound,
+    free_flight_distance, index_by_id, parallel,
 };
 use crate::law::ContactModel;
 use crate::neighbour::{Domain, Pair, PairList, VerletList};
@@ -298,7 +298,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             block_results: Vec::new(),
             index_by_id,
             bound: c.bound,
-            bound_scratch: step_bound::BoundScratch::default(),
+            fixed_bound: std::sync::OnceLock::new(),
         };
         solver.blocks.index(n, solver.list.pairs());
         Ok(solver)

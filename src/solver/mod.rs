@@ -405,7 +405,7 @@ pub struct Solver<L: ContactModel, W: ContactModel = L> {
     /// ([`crate::ledger`]).
     damping_force: Vec<DVec3>,
     /// The driving forces ([`ContactForce::driving`](crate::law::ContactForce::driving)) of
-    /// the contacts per particle, and per wall on its spheres, for the books.
+    /// the contacts per particle (empty when no law has one), and per wall on its spheres, for the books.
     driving_force: Vec<DVec3>,
     wall_driving: Vec<DVec3>,
     /// The dashpot forces of each wall on its spheres, for the books.
@@ -429,14 +429,17 @@ pub struct Solver<L: ContactModel, W: ContactModel = L> {
     block_results: Vec<parallel::BlockResult>,
     /// `index_by_id[id]`: where the particle the caller passed as number `id` is now.
     index_by_id: Vec<u32>,
-    /// The packing's critical step of the last refresh and its pass's buffers
-    /// (`step_bound.rs`).
+    /// The packing's critical step of the last refresh (`step_bound.rs`), with an
+    /// automatic step.
     bound: PackingBound,
-    bound_scratch: step_bound::BoundScratch,
+    /// With a fixed step, the bound of the contacts of the first time it was asked for.
+    fixed_bound: std::sync::OnceLock<PackingBound>,
 }
 
-/// What one chunk of the pair loop needs to read.
-struct PairInputs<'a, L> {
+/// What one chunk of the pair loop needs to read. `R`: whether the law reads the effective
+/// radius ([`ContactModel::reads_effective_radius`]); without, the loop leaves it NaN and
+/// saves its three divisions per contact.
+struct PairInputs<'a, L, const R: bool> {
     law: &'a L,
     step: &'a Step,
     integrator: Integrator,
@@ -450,7 +453,7 @@ struct PairInputs<'a, L> {
     strain_rate: f64,
 }
 
-impl<L: ContactModel> parallel::PairEval for PairInputs<'_, L> {
+impl<L: ContactModel, const R: bool> parallel::PairEval for PairInputs<'_, L, R> {
     type State = L::State;
     /// Position, velocity, radius and inverse mass.
     type First = (DVec3, DVec3, f64, f64);
@@ -499,7 +502,11 @@ impl<L: ContactModel> parallel::PairEval for PairInputs<'_, L> {
             normal_velocity: -relative.dot(n),
             // The same expressions as `Kinematics::new`, so a pair run here and through
             // `pair::dynamic` agree bit for bit.
-            effective_radius: crate::geometry::effective(ra, rb),
+            effective_radius: if R {
+                crate::geometry::effective(ra, rb)
+            } else {
+                f64::NAN
+            },
             effective_mass: 1.0 / (inv_ma + self.inv_mass[b]),
             min_radius: ra.min(rb),
         };
@@ -507,6 +514,11 @@ impl<L: ContactModel> parallel::PairEval for PairInputs<'_, L> {
         // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
         // here because a law given a NaN velocity may well return a finite force.
         if !(f.total.is_finite() && kin.overlap <= kin.min_radius && kin.normal_velocity.is_finite()) {
+            // The report carries the whole kinematics.
+            let kin = Kinematics {
+                effective_radius: crate::geometry::effective(ra, rb),
+                ..kin
+            };
             let symptom = if f.total.is_finite() && kin.is_finite() {
                 Symptom::Overlap
             } else {
@@ -641,7 +653,10 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let drift = params.energy_drift_limit.map(DriftMonitor::new);
         let n = particles.len();
         let free_flight = free_flight_distance(params.skin, &particles.radius);
+        // The per-particle driving forces only where some law has them.
+        let driving = law.has_driving() || (!walls.is_empty() && wall_law.has_driving());
         let mut solver = Self {
+            driving_force: if driving { vec![DVec3::ZERO; n] } else { Vec::new() },
             law,
             wall_law,
             wall_states: vec![vec![W::State::default(); n]; walls.len()],
@@ -656,7 +671,6 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             spare_states: Vec::new(),
             blocks: parallel::Blocks::default(),
             damping_force: vec![DVec3::ZERO; n],
-            driving_force: vec![DVec3::ZERO; n],
             time: 0.0,
             dt,
             contact_dt: dt,
@@ -669,7 +683,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             block_results: Vec::new(),
             index_by_id: Vec::new(),
             bound: PackingBound::NONE,
-            bound_scratch: step_bound::BoundScratch::default(),
+            fixed_bound: std::sync::OnceLock::new(),
         };
         // Sort the particles by cell once (cells in Morton order), so that neighbours sit
         // close in memory and the force loop's blocks are compact; `Particles::id` keeps the
@@ -686,8 +700,12 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         solver.evaluate_forces(dt)?;
         // The books' starting balance.
         solver.check_drift(dt)?;
-        // A fixed step keeps the bound of the start, for the step an instability suggests.
-        solver.refresh_packing_bound(dt, true);
+        // An automatic step bounds the packing now; a fixed step only when the bound is
+        // asked for (the step an instability suggests), so that a run that never asks does
+        // not pay the pass's buffers (some 300 bytes per particle at its peak).
+        if matches!(solver.params.time_step, TimeStep::Auto { .. }) {
+            solver.refresh_packing_bound(dt, true);
+        }
         solver.update_time_step()?;
         Ok(solver)
     }
@@ -943,14 +961,23 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         }
         self.list
             .build(&self.domain, &self.particles.position, &self.particles.radius)?;
-        carry_over(
-            self.list.previous(),
-            &self.states,
-            self.list.pairs(),
-            &mut self.spare_states,
-            L::State::default(),
-        )?;
-        core::mem::swap(&mut self.states, &mut self.spare_states);
+        if core::mem::size_of::<L::State>() == 0 {
+            // A law without state (Kelvin-Voigt's `()`) has nothing to carry over: every state
+            // is the default, and a `Vec` of a zero-sized type holds no memory. The previous
+            // list is then dropped rather than kept for the next carry-over.
+            self.states.clear();
+            self.states.resize(self.list.pairs().len(), L::State::default());
+            self.list.release_previous();
+        } else {
+            carry_over(
+                self.list.previous(),
+                &self.states,
+                self.list.pairs(),
+                &mut self.spare_states,
+                L::State::default(),
+            )?;
+            core::mem::swap(&mut self.states, &mut self.spare_states);
+        }
         self.blocks.index(self.particles.len(), self.list.pairs());
         Ok(())
     }
@@ -962,28 +989,41 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         self.wall_law.prepare(&step);
         let p = &mut self.particles;
         let g = self.params.gravity;
-        let inputs = PairInputs {
-            law: &self.law,
-            step: &step,
-            integrator: self.params.integrator,
-            domain: &self.domain,
-            x: &p.position,
-            v: &p.force_velocity,
-            radius: &p.radius,
-            inv_mass: &p.inv_mass,
-            auto_step: matches!(self.params.time_step, TimeStep::Auto { .. }),
-            strain_rate: self.strain_rate,
-        };
-        parallel::force_pass(
-            &inputs,
-            self.list.pairs(),
-            &mut self.states,
-            &mut self.blocks,
-            [&mut p.force, &mut self.damping_force, &mut self.driving_force],
-            &p.mass,
-            g,
-            &mut self.block_results,
-        );
+        let auto_step = matches!(self.params.time_step, TimeStep::Auto { .. });
+        macro_rules! pass {
+            ($r:literal) => {
+                parallel::force_pass(
+                    &PairInputs::<L, $r> {
+                        law: &self.law,
+                        step: &step,
+                        integrator: self.params.integrator,
+                        domain: &self.domain,
+                        x: &p.position,
+                        v: &p.force_velocity,
+                        radius: &p.radius,
+                        inv_mass: &p.inv_mass,
+                        auto_step,
+                        strain_rate: self.strain_rate,
+                    },
+                    self.list.pairs(),
+                    &mut self.states,
+                    &mut self.blocks,
+                    [
+                        &mut p.force,
+                        &mut self.damping_force,
+                        &mut self.driving_force,
+                    ],
+                    &p.mass,
+                    g,
+                    &mut self.block_results,
+                )
+            };
+        }
+        if self.law.reads_effective_radius() {
+            pass!(true);
+        } else {
+            pass!(false);
+        }
         let mut stats = ContactStats::EMPTY;
         for &(s, failure) in &self.block_results {
             if let Some((k, kin, symptom)) = failure {
@@ -993,7 +1033,8 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         }
         let walls = self.walls.iter_mut().zip(&mut self.wall_states);
         let ledger = self.wall_driving.iter_mut().zip(&mut self.wall_damping);
-        for (w_index, ((w, states), (w_driving, w_damping))) in walls.zip(ledger).enumerate() {
+        let mut failure = None;
+        'walls: for (w_index, ((w, states), (w_driving, w_damping))) in walls.zip(ledger).enumerate() {
             w.force = DVec3::ZERO;
             *w_driving = DVec3::ZERO;
             *w_damping = DVec3::ZERO;
@@ -1021,23 +1062,24 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                         Symptom::NonFinite
                     };
                     let kin = geo.kinematics;
-                    return Err(Instability {
+                    failure = Some(Instability {
                         contact: p.id[q] as usize,
                         wall: Some(w_index),
                         law: self.wall_law.name(),
                         time: self.time,
                         dt,
-                        stable_dt: probe_step(&self.wall_law, self.params.integrator, &kin, &step)
-                            .min(self.bound.dt),
+                        stable_dt: probe_step(&self.wall_law, self.params.integrator, &kin, &step),
                         symptom,
-                    }
-                    .into());
+                    });
+                    break 'walls;
                 }
                 // The sphere is particle i of the contact: it feels -F n, the wall +F n.
                 let fv = f.total * geo.normal;
                 p.force[q] -= fv;
                 self.damping_force[q] -= f.damping * geo.normal;
-                self.driving_force[q] += f.driving * geo.normal;
+                if let Some(g) = self.driving_force.get_mut(q) {
+                    *g += f.driving * geo.normal;
+                }
                 *w_driving += f.driving * geo.normal;
                 *w_damping -= f.damping * geo.normal;
                 stats.has_damping |= f.damping != 0.0;
@@ -1047,7 +1089,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 stats.dissipation += f.dissipation;
                 stats.dissipated_work += f.dissipated_work;
                 stats.elastic += self.wall_law.stored_energy(&geo.kinematics, state, &f);
-                if inputs.auto_step {
+                if auto_step {
                     stats.critical_step = stats.critical_step.min(contact_critical_step(
                         &self.wall_law,
                         self.params.integrator,
@@ -1056,6 +1098,10 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                     ));
                 }
             }
+        }
+        if let Some(mut failure) = failure {
+            failure.stable_dt = failure.stable_dt.min(self.packing_bound().dt);
+            return Err(failure.into());
         }
         self.stats = stats;
         Ok(())
@@ -1068,7 +1114,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             law: self.law.name(),
             time: self.time,
             dt: step.dt(),
-            stable_dt: probe_step(&self.law, self.params.integrator, kin, step).min(self.bound.dt),
+            stable_dt: probe_step(&self.law, self.params.integrator, kin, step).min(self.packing_bound().dt),
             symptom,
         }
     }
@@ -1124,7 +1170,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             return Err(SolverError::StepUnderflow {
                 dt: self.dt,
                 time: self.time,
-                critical_step: self.stats.critical_step.min(self.bound.dt),
+                critical_step: self.stats.critical_step.min(self.packing_bound().dt),
             });
         }
         Ok(())
@@ -1397,7 +1443,7 @@ fn kick_inputs<'a>(
     parallel::KickInputs {
         part,
         damping: stats.has_damping.then_some(damping),
-        driving: stats.has_driving.then_some(driving),
+        driving: (stats.has_driving && !driving.is_empty()).then_some(driving),
     }
 }
 

@@ -293,7 +293,8 @@ fn split_lengths<T>(mut s: &mut [T], lengths: impl Iterator<Item = usize>) -> Ve
 
 /// The force pass: evaluates every pair of `pairs` with `eval` (the per-pair `states`
 /// parallel to it) and sums the forces per particle into `out` (total force, starting from
-/// `gravity m_p`; dashpot and driving forces, starting from zero), one [`BlockResult`] per
+/// `gravity m_p`; dashpot and driving forces, starting from zero; an empty driving array
+/// takes no sums), one [`BlockResult`] per
 /// block into `results`, in block order.
 ///
 /// The sum of particle `p` takes the pairs ending on it (`j = p`) in pair order, then its own
@@ -363,6 +364,8 @@ pub(crate) fn force_pass<E: PairEval>(
     let second = |(b, (st, o)): BlockWork<'_, E::State>| -> BlockResult {
         let (s, e) = block(b, n);
         let [force, damping, driving] = o;
+        // No driving forces kept (no law has them): their sums stay in registers, unstored.
+        let keep_driving = !driving.is_empty();
         for q in 0..e - s {
             let p = s + q;
             let mut acc = [gravity * mass[p], DVec3::ZERO, DVec3::ZERO];
@@ -371,14 +374,20 @@ pub(crate) fn force_pass<E: PairEval>(
             }
             force[q] = acc[0];
             damping[q] = acc[1];
-            driving[q] = acc[2];
+            if keep_driving {
+                driving[q] = acc[2];
+            }
         }
         let mut stats = super::ContactStats::EMPTY;
         let p0 = pair_range(b).start;
         let mut slot = start[b] as usize;
         for i in s..e {
             let q = i - s;
-            let mut acc = [force[q], damping[q], driving[q]];
+            let mut acc = [
+                force[q],
+                damping[q],
+                if keep_driving { driving[q] } else { DVec3::ZERO },
+            ];
             let a = eval.first(i);
             for k in offsets[i] as usize..offsets[i + 1] as usize {
                 let jj = pj[k] as usize;
@@ -397,7 +406,7 @@ pub(crate) fn force_pass<E: PairEval>(
                             damping[jj - s] += d;
                             acc[1] -= d;
                         }
-                        if f.driving != 0.0 {
+                        if f.driving != 0.0 && keep_driving {
                             let g = -f.driving * f.normal;
                             driving[jj - s] += g;
                             acc[2] -= g;
@@ -409,17 +418,25 @@ pub(crate) fn force_pass<E: PairEval>(
             }
             force[q] = acc[0];
             damping[q] = acc[1];
-            driving[q] = acc[2];
+            if keep_driving {
+                driving[q] = acc[2];
+            }
         }
         (stats, None)
     };
     let [force, damping, driving] = out;
+    // An empty `driving` (no law has a driving force) gives every block an empty part.
+    let driving_parts: Vec<&mut [DVec3]> = if driving.is_empty() {
+        (0..nb).map(|_| <&mut [DVec3]>::default()).collect()
+    } else {
+        driving.chunks_mut(super::CHUNK).collect()
+    };
     #[cfg(feature = "parallel")]
     state_parts
         .into_par_iter()
         .zip(force.par_chunks_mut(super::CHUNK))
         .zip(damping.par_chunks_mut(super::CHUNK))
-        .zip(driving.par_chunks_mut(super::CHUNK))
+        .zip(driving_parts)
         .map(|(((st, f), d), g)| (st, [f, d, g]))
         .enumerate()
         .map(second)
@@ -432,7 +449,7 @@ pub(crate) fn force_pass<E: PairEval>(
                 .into_iter()
                 .zip(force.chunks_mut(super::CHUNK))
                 .zip(damping.chunks_mut(super::CHUNK))
-                .zip(driving.chunks_mut(super::CHUNK))
+                .zip(driving_parts)
                 .map(|(((st, f), d), g)| (st, [f, d, g]))
                 .enumerate()
                 .map(second),

@@ -77,10 +77,9 @@ impl Default for PackingBound {
     }
 }
 
-/// Buffers of the bound's pass, kept between refreshes.
+/// Buffers of the bound's pass.
 #[derive(Debug, Clone, Default)]
-pub(super) struct BoundScratch {
-    contacts: Vec<PackingContact>,
+struct BoundScratch {
     gershgorin: GershgorinScratch,
     start: Vec<glam::DVec3>,
 }
@@ -103,11 +102,19 @@ fn start_vector(id: u32) -> glam::DVec3 {
 impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// The packing's critical step of the last refresh ([`PackingBound`]): with an automatic
     /// step, from the contacts of at most [`STEP_BOUND_INTERVAL`] steps ago; with a fixed
-    /// step, from those of the start (it is then used only for the stable step an
-    /// [`Instability`](crate::stability::Instability) suggests).
+    /// step, from the contacts of the first call (a pass over the contacts then; asked right
+    /// after [`Solver::new`], those of the start). A fixed step uses it only for the stable
+    /// step an [`Instability`](crate::stability::Instability) suggests, so a run that never
+    /// fails never makes that pass nor holds its buffers.
     #[must_use]
     pub fn packing_bound(&self) -> &PackingBound {
-        &self.bound
+        if matches!(self.params.time_step, super::TimeStep::Auto { .. }) || self.bound.builds != u64::MAX {
+            return &self.bound;
+        }
+        self.fixed_bound.get_or_init(|| {
+            Step::new(self.dt, self.time, self.params.temperature.value(self.time))
+                .map_or(PackingBound::NONE, |step| self.packing_bound_now(&step))
+        })
     }
 
     /// Refreshes [`packing_bound`](Self::packing_bound) when it is due (always with `force`),
@@ -126,9 +133,13 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     }
 
     /// The [`PackingBound`] of the contacts now, their coefficients evaluated for `step`.
-    fn packing_bound_now(&mut self, step: &Step) -> PackingBound {
-        let mut contacts = core::mem::take(&mut self.bound_scratch.contacts);
-        contacts.clear();
+    fn packing_bound_now(&self, step: &Step) -> PackingBound {
+        // The buffers live for this pass only (it runs once in `STEP_BOUND_INTERVAL` steps,
+        // or once at the start with a fixed step): kept, they would hold some 200 bytes per
+        // particle for the rest of the run. The force evaluation just made counted the
+        // touching contacts, so the list is allocated once, at its size.
+        let mut scratch = BoundScratch::default();
+        let mut contacts = Vec::with_capacity(self.stats.contacts + self.stats.wall_contacts);
         let mut rate_spring = false;
         let p = &self.particles;
         let pairs = self.list.pairs();
@@ -188,7 +199,6 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 });
             }
         }
-        let scratch = &mut self.bound_scratch;
         let rates = scratch.gershgorin.rates(&contacts, &p.inv_mass);
         scratch.start.clear();
         scratch.start.extend(p.id.iter().map(|&id| start_vector(id)));
@@ -211,7 +221,6 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             step: self.steps,
             builds: self.list.builds(),
         };
-        self.bound_scratch.contacts = contacts;
         bound
     }
 }
