@@ -6,6 +6,9 @@
 # peak resident set (/usr/bin/time, of the first round).
 #
 # usage: SINTERDEM_PEERS=DIR bash benches/packing_vs_lammps.sh SINTERDEM_BIN RUNS SIZE...
+#   SINTERDEM_BIN may list several binaries separated by commas (say a copy of the binary
+#   before a change and the one after): each round then runs each of them in turn before
+#   LAMMPS, and their lines are labelled sinterdem@NAME (NAME the file name).
 #   SIZE is TAG:STEPS[:NX:NY:NZ], TAG 10k or 100k (the peers' packings), NX NY NZ the
 #   replication (`--replicate` here, LAMMPS's `replicate` there), e.g. 100k:100:2:2:2.
 # SINTERDEM_BIND sets mpirun's --bind-to (core by default; none on a machine shared with other jobs).
@@ -35,9 +38,14 @@ for size in "$@"; do
     sed "/^read_data/a replicate       $nx $ny $nz" "$peers/lammps/in.packing" >"$deck"; rep=(--replicate "$nx" "$ny" "$nz"); fi
   for r in $(seq "$runs"); do
     for t in 1 2; do
-      /usr/bin/time -o "$work/rss" -f %M "$bin" packing --data "$work/$tag.data" --steps "$steps" --threads "$t" \
-        "${rep[@]}" >"$work/line"
-      echo "$(cat "$work/line") maxrss_kB=$(cat "$work/rss")"
+      IFS=, read -r -a bins <<<"$bin"
+      for b in "${bins[@]}"; do
+        /usr/bin/time -o "$work/rss" -f %M "$b" packing --data "$work/$tag.data" --steps "$steps" --threads "$t" \
+          "${rep[@]}" >"$work/line"
+        line=$(cat "$work/line")
+        [ "${#bins[@]}" -gt 1 ] && line="sinterdem@$(basename "$b")${line#sinterdem}"
+        echo "$line maxrss_kB=$(cat "$work/rss")"
+      done
       mpi=(); [ "$t" -gt 1 ] && mpi=(mpirun -np "$t" --bind-to "${SINTERDEM_BIND:-core}")
       (cd "$work" && /usr/bin/time -o "$work/rss" -f %M "${mpi[@]}" lmp -in "$deck" -var data "$tag.data" \
         -var nsteps "$steps" -log log.lammps -screen none)

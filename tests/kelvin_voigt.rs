@@ -225,3 +225,55 @@ fn clip_limits_only_the_dashpot() {
         (1.0, -1.0, 0.0)
     );
 }
+
+/// The solver leaves the effective radius NaN for a law that says it does not read it: for
+/// every damping variant of the constant stiffness the force is the same bits either way, and
+/// the Hertz stiffness says it reads it.
+#[test]
+fn constant_stiffness_does_not_read_the_effective_radius() {
+    let step = Step::new(1e-6, 0.0, 300.0).unwrap();
+    for damping in [
+        Damping::None,
+        Damping::Ratio(0.3),
+        Damping::Coefficient(0.05),
+        Damping::PerUnitMass(2e4),
+    ] {
+        for no_tension in [true, false] {
+            let law = KelvinVoigt::new(KelvinVoigtParams {
+                stiffness: Stiffness::Constant(1e4),
+                damping,
+                no_tension,
+            })
+            .unwrap();
+            assert!(!law.reads_effective_radius() && !law.has_driving());
+            for v in [-1.0, -1e-3, 0.0, 2e-2] {
+                let kin = Kinematics::new(1e-6, v, 1e-3, 2e-3, 1e-5, 3e-5);
+                let blind = Kinematics {
+                    effective_radius: f64::NAN,
+                    ..kin
+                };
+                let (a, b) = (
+                    law.evaluate(&kin, &mut (), &step),
+                    law.evaluate(&blind, &mut (), &step),
+                );
+                assert_eq!(a.total.to_bits(), b.total.to_bits());
+                assert_eq!(a.damping.to_bits(), b.damping.to_bits());
+                assert_eq!(a.dissipation.to_bits(), b.dissipation.to_bits());
+                assert_eq!(
+                    law.stored_energy(&kin, &(), &a).to_bits(),
+                    law.stored_energy(&blind, &(), &b).to_bits()
+                );
+            }
+        }
+    }
+    let hertz = KelvinVoigt::new(KelvinVoigtParams {
+        stiffness: Stiffness::Hertz {
+            youngs_modulus: 1e9,
+            poisson_ratio: 0.3,
+            reference_overlap: 1e-7,
+        },
+        ..KelvinVoigtParams::default()
+    })
+    .unwrap();
+    assert!(hertz.reads_effective_radius());
+}

@@ -578,3 +578,49 @@ fn max_cutoff_and_exactness() {
     assert!(d.is_minimum_image_exact(2.0));
     assert!(!d.is_minimum_image_exact(2.1));
 }
+
+/// A particle with more than 32 neighbours (one large sphere in a cloud of small ones, where
+/// the list sorts its neighbours another way): the cell list gives the brute force's list.
+#[test]
+fn many_neighbours_are_listed_as_by_the_brute_force() {
+    let mut x = vec![DVec3::splat(0.01)];
+    let mut r = vec![4.0 * R0];
+    for k in 0..200 {
+        let t = k as f64;
+        let u = DVec3::new((t * 0.618).fract(), (t * 0.414).fract(), (t * 0.732).fract()) - 0.5;
+        x.push(DVec3::splat(0.01) + u * 0.014);
+        r.push(0.5 * R0);
+    }
+    let c = Config {
+        domain: Domain::periodic_box(DVec3::ZERO, DVec3::splat(0.02)).unwrap(),
+        x,
+        r,
+        skin: 2e-4,
+    };
+    let cells = search(CellList::new(c.skin).unwrap(), &c);
+    assert!(cells.range(0).len() > 32, "{} neighbours", cells.range(0).len());
+    assert_well_formed(&cells, c.x.len());
+    assert_eq!(cells, brute(&c));
+}
+
+/// `release_previous` empties the previous list; the next build and a carry-over still work.
+#[test]
+fn released_previous_list_is_empty_and_rebuilt() {
+    let domain = Domain::unbounded();
+    let r = [1.0, 1.0];
+    let mut x = [DVec3::ZERO, DVec3::new(2.15, 0.0, 0.0)];
+    let mut list = VerletList::new(0.2).unwrap();
+    list.build(&domain, &x, &r).unwrap();
+    x[1].x -= 0.11;
+    list.build(&domain, &x, &r).unwrap();
+    assert_eq!(list.previous().len(), 1);
+    list.release_previous();
+    assert_eq!(list.previous().len(), 0);
+    x[1].x -= 0.11;
+    assert!(list.update(&domain, &x, &r).unwrap());
+    assert_eq!(list.pairs().len(), 1);
+    let mut states = Vec::new();
+    let kept =
+        sinterdem::neighbour::carry_over(list.previous(), &[5u8], list.pairs(), &mut states, 0).unwrap();
+    assert_eq!((kept, states.as_slice()), (1, &[5u8][..]));
+}

@@ -998,3 +998,33 @@ fn an_automatic_step_lost_in_round_off_is_an_error() {
     );
     assert!(err.to_string().contains("round-off"), "{err}");
 }
+
+/// Two spheres side by side, within the skin, drifting together until the list is rebuilt
+/// (they never touch): a stateless law keeps no previous
+/// list after the rebuild (nothing to carry over), a law with a state (the sintering law's
+/// Maxwell branch) keeps it for the carry-over.
+#[test]
+fn only_laws_with_a_state_keep_the_previous_pair_list() {
+    fn closing() -> Particles {
+        let r = 1e-3;
+        let x = vec![DVec3::ZERO, DVec3::new(0.0, 2.0 * r + 1e-4, 0.0)];
+        let v = vec![DVec3::new(0.1, 0.0, 0.0); 2];
+        Particles::new(x, v, vec![r; 2], 2500.0, 1.0).expect("valid particles")
+    }
+    fn run<L: ContactModel>(law: L) -> (u64, usize, usize) {
+        let mut p = params(Integrator::VelocityVerlet, 1e-5, 2e-4);
+        p.energy_drift_limit = None;
+        let mut s = Solver::new(law, closing(), Domain::unbounded(), Vec::new(), p).expect("solver");
+        for _ in 0..150 {
+            s.step().expect("step");
+        }
+        let list = s.neighbour_list();
+        (list.builds(), list.previous().len(), s.states().len())
+    }
+    let (builds, previous, states) = run(kv(1e4, Damping::Ratio(0.1)));
+    assert!(builds >= 2, "{builds} builds");
+    assert_eq!((previous, states), (0, 1));
+    let (builds, previous, _) = run(Sintering::new(SinteringParams::default()).expect("valid"));
+    assert!(builds >= 2, "{builds} builds");
+    assert_eq!(previous, 1);
+}

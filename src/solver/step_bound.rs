@@ -212,7 +212,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             finite(estimate.0, rates.stiffness),
             finite(estimate.1, rates.damping),
         );
-        let bound = PackingBound {
+        PackingBound {
             dt: linear_system_critical_step(self.params.integrator, rate_spring, kappa, gamma),
             rates,
             estimate,
@@ -220,7 +220,6 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             contacts: contacts.len(),
             step: self.steps,
             builds: self.list.builds(),
-        };
-        bound
+        }
     }
 }
