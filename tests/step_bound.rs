@@ -503,7 +503,7 @@ fn blow_up_names_contact_law_and_the_packing_step() {
             .expect("solver");
             let auto = s.packing_bound().dt;
             let mut s = fcc_solver(integrator, xi, TimeStep::Fixed(3.0 * auto)).expect("solver");
-            // A fixed step keeps the bound of the start.
+            // A fixed step asked right after the start gives the bound of the start.
             let bound = s.packing_bound().dt;
             assert!((bound / auto - 1.0).abs() < 1e-12);
             let err = match growth(&mut s, 3000) {

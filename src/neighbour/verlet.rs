@@ -23,9 +23,10 @@ use glam::DVec3;
 /// the box's shrinkage (see [`needs_rebuild`] for the criterion and its proof).
 ///
 /// The list of the build before the last one stays available ([`previous`]), so per-pair
-/// states can be moved to the new list with [`carry_over`](super::carry_over). Both lists and
-/// all work buffers keep their capacity, so rebuilds of a system of constant size do not
-/// allocate once the buffers have grown.
+/// states can be moved to the new list with [`carry_over`](super::carry_over); a caller with
+/// no state to carry frees it with [`release_previous`](VerletList::release_previous). The
+/// lists keep their capacity between builds; the [`CellList`] search frees its own work
+/// buffers after each search (it runs once in many steps), so a rebuild allocates those anew.
 ///
 /// [`needs_rebuild`]: VerletList::needs_rebuild
 /// [`previous`]: VerletList::previous

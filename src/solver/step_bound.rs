@@ -9,7 +9,9 @@
 //! its state (the same kinematics and step as the force loop, so the same coefficients), and
 //! bounds the packing. It runs after the force evaluation every [`STEP_BOUND_INTERVAL`]
 //! steps; in between the last bound is used (contacts that form in between are covered by
-//! the safety factor and the per-contact limits the force loop computes every step).
+//! the safety factor and the per-contact limits the force loop computes every step). With a
+//! fixed step it runs once, when the bound is first asked for. Its buffers live for the pass
+//! only.
 
 use super::Solver;
 use crate::geometry::{Kinematics, Sphere, sphere_wall};
