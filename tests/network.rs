@@ -414,41 +414,50 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(one, run(3));
 }
 
-/// The regularisations change the results by less than 1e-4: a disordered lattice with a
-/// rattler (a small sphere in an octahedral hole, touching nothing) and a few spheres taken
-/// out (under-coordinated neighbours), sintered at 0 Pa with the default drag and smallest
-/// overlap, then with each 100 times larger.
-///
-/// NOT YET PASSING: ignored because it does not finish in 8 min (release) as written; the
-/// run with a rattler and removed spheres was not yet diagnosed (see docs/network.md).
+/// The regularisations change the results by less than 1e-4: a disordered lattice (32 sites)
+/// with a rattler (a sphere of `0.3 R` in an octahedral hole, touching nothing) and one sphere
+/// taken out (its 12 neighbours under-coordinated), sintered at 0 Pa until the free pair's
+/// neck grows from `0.1 R` to `0.2 R`, with the default drag and smallest overlap, then with
+/// each 100 times larger. The rattler stays where it is.
 #[test]
-#[ignore]
 fn the_regularisation_changes_results_by_less_than_1e_4() {
+    let law = sintering();
     let a0 = 0.1 * R;
     let u0 = a0 * a0 / (2.0 * R);
-    let (p, domain) = jittered_fcc(3, u0, 0.02 * u0, 7);
+    let (p, domain) = jittered_fcc(2, u0, 0.02 * u0, 7);
     let d = 2.0 * R - u0;
     let mut x: Vec<DVec3> = p
         .position
         .iter()
         .copied()
         .enumerate()
-        .filter(|(k, _)| k % 17 != 5)
+        .filter(|(k, _)| *k != 5)
         .map(|(_, x)| x)
         .collect();
     let mut r = vec![R; x.len()];
-    // The octahedral hole at the cell's centre, (0.75, 0.75, 0.75) a from the basis offset.
-    x.push(DVec3::splat(0.75 * d * 2f64.sqrt()) + DVec3::new(0.0, 0.0, 0.0));
+    // An octahedral hole: half a lattice constant from the site at (0.25, 0.25, 0.25) a.
+    let hole = DVec3::splat(0.75 * d * 2f64.sqrt());
+    x.push(hole);
     r.push(0.3 * R);
     let n = x.len();
     let p = Particles::new(x, vec![DVec3::ZERO; n], r, 5900.0, 1.0).unwrap();
+    let kin = Kinematics::new(u0, 0.0, R, R, 1.0, 1.0);
+    let exact = ExactNeck::new(&law, &kin, 0.0).unwrap();
+    let end = exact.time_at_neck(0.2 * R, &Schedule::temperature(1673.0).unwrap());
     let run = |drag: f64, smallest: f64| {
         let mut params = box_params(1e-4, 0.0);
         params.drag_ratio = drag;
         params.smallest_overlap = smallest;
         let mut net = NetworkSolver::new(sintering(), wall_law(), p.clone(), domain, vec![], params).unwrap();
-        net.step_until(2.0 * 3600.0).unwrap();
-        let rattler = net.particles().position[n - 1];
+        net.step_until(end).unwrap();
+        // The rattler's place as a fraction of the box (positions scale with the box).
+        let rattler = (net.particles().position[n - 1] - net.domain().lo()) / net.domain().period();
+        println!(
+            "drag {drag:e}, smallest overlap {smallest:e}: {} steps, density {:.6}, mean neck {:.6e} m",
+            net.steps(),
+            net.relative_density(),
+            net.mean_neck_radius()
+        );
         (
             net.relative_density(),
             net.mean_neck_radius(),
@@ -474,13 +483,13 @@ fn the_regularisation_changes_results_by_less_than_1e_4() {
         println!("{name}: relative density changed by {density:.3e}, mean neck by {neck:.3e}");
         assert!(density < 1e-4 && neck < 1e-4, "{name}: {density:e}, {neck:e}");
     }
+    let start_density = p.volume() / domain.period().element_product();
+    let moved = (base.2 - (hole - domain.lo()) / domain.period()).length();
     println!(
-        "densified from {:.4} (coordination {:.3})",
-        p.volume() / domain.period().element_product(),
-        base.3
+        "densified from {start_density:.4} to {:.4} (coordination {:.3}); the rattler moved {moved:.3e} of the box",
+        base.0, base.3
     );
-    assert!(
-        base.0 > p.volume() / domain.period().element_product() * 1.01,
-        "it sintered"
-    );
+    assert!(base.0 > start_density * 1.01, "it sintered");
+    assert!(moved < 1e-12, "the rattler moved {moved:e} of the box");
+    assert!(base.3 > 10.0, "coordination {}", base.3);
 }

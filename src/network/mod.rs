@@ -414,10 +414,16 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         wall_law: W,
         params: NetworkParams,
     ) -> Result<Self, NetworkError> {
+        // The dynamic solver wraps positions into a periodic box only when it rebuilds its
+        // list: a shrinking box can leave a sphere just outside it.
+        let mut particles = solver.particles().clone();
+        for x in &mut particles.position {
+            *x = solver.domain().wrap(*x);
+        }
         let mut net = Self::new(
             solver.law().clone(),
             wall_law,
-            solver.particles().clone(),
+            particles,
             *solver.domain(),
             solver.walls().to_vec(),
             params,

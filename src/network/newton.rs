@@ -22,6 +22,48 @@ pub(super) struct Solution {
     pub times: [f64; 3],
 }
 
+/// How many times the line search of [`NetworkSolver::solve`] halves an update before it
+/// refuses the step.
+const LINE_SEARCH_HALVINGS: u32 = 12;
+
+/// What a step's Newton iteration holds fixed: the laws prepared for the step, its contacts
+/// and loads.
+struct BalanceContext<'a, L, W> {
+    law: &'a L,
+    wall_law: &'a W,
+    set: &'a ContactSet,
+    step: &'a Step,
+    wall_targets: &'a [f64],
+    sigma: f64,
+    volume0: f64,
+    position_roundoff: f64,
+}
+
+/// How far an iterate is from the balance.
+#[derive(Debug, Clone, Copy)]
+struct Balance {
+    /// Largest out-of-balance force on a particle or servo wall over the force scale.
+    residual: f64,
+    /// The box's stress error, Pa.
+    stress_error: f64,
+    /// The round-off floor of `residual`.
+    floor: f64,
+    stress_tolerance: f64,
+    /// The round-off floor of `stress_error`, Pa.
+    stress_floor: f64,
+    /// `|G|^2`, N^2: the line search's merit.
+    merit: f64,
+    /// The step's drag `c_d/dt`, N/m.
+    drag: f64,
+}
+
+impl Balance {
+    fn converged(&self, newton_tolerance: f64) -> bool {
+        self.residual <= newton_tolerance.max(self.floor)
+            && self.stress_error <= self.stress_tolerance.max(self.stress_floor)
+    }
+}
+
 /// Why a step's balance was not found.
 pub(super) type Failure = (&'static str, u32, u64);
 
@@ -96,6 +138,15 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
 
     /// Newton's method for the balance at the end of a step of `dt` from the current
     /// configuration, starting from the unknowns `z`.
+    ///
+    /// Each update is the Newton direction `A dz = G`, limited so that no overlap changes by
+    /// more than a tenth of the smallest radius, then shortened by a backtracking line search
+    /// on the squared residual `|G|^2` (halved until it decreases by at least
+    /// `1e-4 alpha |G|^2`, at most [`LINE_SEARCH_HALVINGS`] times): a contact that opens or
+    /// closes, or a law's clip, makes the balance only piecewise smooth, and a full Newton step
+    /// across such a kink can cycle (measured on the hot-pressing hand-over: a period-4 cycle
+    /// of contacts opening and closing). A direction along which no shortening lowers
+    /// `|G|^2` refuses the step (it is retried shorter).
     pub(super) fn solve(&self, dt: f64, mut z: Vector) -> Result<Solution, Failure> {
         let t1 = self.time + dt;
         let step =
@@ -119,8 +170,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             })
             .collect();
         let sigma = self.params.box_stress.as_ref().map_or(0.0, |s| s.value(t1));
-        let volume0 = self.volume_of(&self.domain);
-        let stress_tolerance = 1e-9 * sigma.abs().max(1.0);
         let r_min = self
             .particles
             .radius
@@ -130,67 +179,46 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         // The round-off of the positions, m: a balance finer than `k_c` times it is noise.
         let position_scale = par::max(n, |i| self.particles.position[i].abs().max_element())
             + self.particles.radius.iter().copied().fold(0.0, f64::max);
-        let position_roundoff = 4.0 * f64::EPSILON * position_scale;
+        let ctx = BalanceContext {
+            law: &law,
+            wall_law: &wall_law,
+            set: &set,
+            step: &step,
+            wall_targets: &wall_targets,
+            sigma,
+            volume0: self.volume_of(&self.domain),
+            position_roundoff: 4.0 * f64::EPSILON * position_scale,
+        };
         let (mut lin, mut g, mut dz) = (Vec::new(), Vector::default(), Vector::default());
-        let mut drag = None;
+        let (mut trial_lin, mut trial_g, mut trial_z) = (Vec::new(), Vector::default(), Vector::default());
         let (mut newton, mut linear_its) = (0u32, 0u64);
         let mut times = [0.0; 3];
+        // The start: the predictor `z`, or no motion if that is nearer the balance (after a
+        // step across a jump the last velocities carry the jump and predict it again).
+        let mut balance = self.balance_at(&ctx, &z, None, &mut lin, &mut g, &mut times);
+        let drag = balance.drag;
+        if z.p.iter().any(|v| *v != DVec3::ZERO) || z.b.iter().any(|v| *v != 0.0) {
+            trial_z = Vector::zeros(n, borders);
+            let at_rest = self.balance_at(
+                &ctx,
+                &trial_z,
+                Some(drag),
+                &mut trial_lin,
+                &mut trial_g,
+                &mut times,
+            );
+            if at_rest.merit < balance.merit {
+                std::mem::swap(&mut z, &mut trial_z);
+                std::mem::swap(&mut lin, &mut trial_lin);
+                std::mem::swap(&mut g, &mut trial_g);
+                balance = at_rest;
+            }
+        }
         loop {
-            let clock = Instant::now();
-            assembly::evaluate(
-                &law,
-                &wall_law,
-                &set,
-                &self.states,
-                &self.wall_states,
-                &z,
-                &step,
-                &mut lin,
-            );
-            times[0] += clock.elapsed().as_secs_f64();
-            let clock = Instant::now();
-            let drag = *drag.get_or_insert_with(|| {
-                let [s, c] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
-                regularise::drag(self.params.drag_ratio, if c > 0.0 { s / c } else { 0.0 })
-            });
-            let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
-            let volume = volume0 * (1.0 + strain).powi(3);
-            let loads = Loads {
-                drag,
-                wall_targets: &wall_targets,
-                box_target: 3.0 * volume * sigma,
-            };
-            assembly::residual(&set, &lin, &z, &loads, &mut g);
-            let force_scale = par::max(lin.len(), |k| {
-                let f = &lin[k].force;
-                f.total
-                    .abs()
-                    .max(f.driving.abs())
-                    .max(f.viscous.abs())
-                    .max(f.elastic.abs())
-            })
-            .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
-            .max(f64::MIN_POSITIVE);
-            let box_b = set.box_border;
-            let worst = par::max(n, |i| g.p[i].length()).max(
-                (0..borders)
-                    .filter(|&b| Some(b) != box_b)
-                    .fold(0.0, |m: f64, b| m.max(g.b[b].abs())),
-            );
-            let residual = worst / force_scale;
-            let stress_error = box_b.map_or(0.0, |b| (g.b[b] * set.ell / (3.0 * volume)).abs());
-            times[1] += clock.elapsed().as_secs_f64();
-            if !(residual.is_finite() && stress_error.is_finite()) {
+            if !(balance.residual.is_finite() && balance.stress_error.is_finite()) {
                 return Err(("a force or the residual is not finite", newton, linear_its));
             }
-            let k_max = par::max(lin.len(), |k| lin[k].tangent);
-            let floor = k_max * position_roundoff / force_scale;
-            // The same round-off in the mean stress: `sqrt(N)` contacts of `k_max eps |x| |d|`.
-            let stress_floor =
-                k_max * 0.25 * position_roundoff * set.ell * (lin.len() as f64).sqrt() / (3.0 * volume);
-            if residual <= self.params.newton_tolerance.max(floor)
-                && stress_error <= stress_tolerance.max(stress_floor)
-            {
+            if balance.converged(self.params.newton_tolerance) {
                 return Ok(Solution {
                     set,
                     lin,
@@ -198,8 +226,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     step,
                     newton,
                     linear: linear_its,
-                    residual,
-                    stress_error,
+                    residual: balance.residual,
+                    stress_error: balance.stress_error,
                     times,
                 });
             }
@@ -227,8 +255,113 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             if !du.is_finite() {
                 return Err(("the linear solve gave a non-finite update", newton, linear_its));
             }
-            let alpha = if du > 0.1 * r_min { 0.1 * r_min / du } else { 1.0 };
-            z.axpy(alpha, &dz);
+            let mut alpha = if du > 0.1 * r_min { 0.1 * r_min / du } else { 1.0 };
+            // Backtracking on |G|^2.
+            let mut halvings = 0;
+            loop {
+                trial_z.clone_from(&z);
+                trial_z.axpy(alpha, &dz);
+                let trial = self.balance_at(
+                    &ctx,
+                    &trial_z,
+                    Some(drag),
+                    &mut trial_lin,
+                    &mut trial_g,
+                    &mut times,
+                );
+                let descends = trial.merit <= (1.0 - 1e-4 * alpha) * balance.merit
+                    || trial.converged(self.params.newton_tolerance);
+                if descends && trial.residual.is_finite() {
+                    std::mem::swap(&mut z, &mut trial_z);
+                    std::mem::swap(&mut lin, &mut trial_lin);
+                    std::mem::swap(&mut g, &mut trial_g);
+                    balance = trial;
+                    break;
+                }
+                if halvings >= LINE_SEARCH_HALVINGS {
+                    return Err((
+                        "the line search found no update that lowers the residual",
+                        newton,
+                        linear_its,
+                    ));
+                }
+                halvings += 1;
+                alpha *= 0.5;
+            }
+        }
+    }
+
+    /// Evaluates every contact at `z` (into `lin`), the residual (into `g`) and how far it
+    /// is from the balance. `drag` is the step's drag, `None` to set it from these tangents.
+    fn balance_at(
+        &self,
+        ctx: &BalanceContext<'_, L, W>,
+        z: &Vector,
+        drag: Option<f64>,
+        lin: &mut Vec<Linear>,
+        g: &mut Vector,
+        times: &mut [f64; 3],
+    ) -> Balance {
+        let set = ctx.set;
+        let clock = Instant::now();
+        assembly::evaluate(
+            ctx.law,
+            ctx.wall_law,
+            set,
+            &self.states,
+            &self.wall_states,
+            z,
+            ctx.step,
+            lin,
+        );
+        times[0] += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let drag = drag.unwrap_or_else(|| {
+            let [s, c] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
+            regularise::drag(self.params.drag_ratio, if c > 0.0 { s / c } else { 0.0 })
+        });
+        let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
+        let volume = ctx.volume0 * (1.0 + strain).powi(3);
+        let loads = Loads {
+            drag,
+            wall_targets: ctx.wall_targets,
+            box_target: 3.0 * volume * ctx.sigma,
+        };
+        assembly::residual(set, lin, z, &loads, g);
+        let force_scale = par::max(lin.len(), |k| {
+            let f = &lin[k].force;
+            f.total
+                .abs()
+                .max(f.driving.abs())
+                .max(f.viscous.abs())
+                .max(f.elastic.abs())
+        })
+        .max(ctx.wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
+        .max(f64::MIN_POSITIVE);
+        let n = g.p.len();
+        let box_b = set.box_border;
+        let worst = par::max(n, |i| g.p[i].length()).max(
+            (0..set.borders())
+                .filter(|&b| Some(b) != box_b)
+                .fold(0.0, |m: f64, b| m.max(g.b[b].abs())),
+        );
+        let residual = worst / force_scale;
+        let stress_error = box_b.map_or(0.0, |b| (g.b[b] * set.ell / (3.0 * volume)).abs());
+        let k_max = par::max(lin.len(), |k| lin[k].tangent);
+        let floor = k_max * ctx.position_roundoff / force_scale;
+        // The same round-off in the mean stress: `sqrt(N)` contacts of `k_max eps |x| |d|`.
+        let stress_floor =
+            k_max * 0.25 * ctx.position_roundoff * set.ell * (lin.len() as f64).sqrt() / (3.0 * volume);
+        let merit = g.dot(g);
+        times[1] += clock.elapsed().as_secs_f64();
+        Balance {
+            residual,
+            stress_error,
+            floor,
+            stress_tolerance: 1e-9 * ctx.sigma.abs().max(1.0),
+            stress_floor,
+            merit,
+            drag,
         }
     }
 
@@ -323,6 +456,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let (mut newton, mut linear_its) = (0u32, 0u64);
         let mut times = [0.0; 3];
         let mut reason = "";
+        let mut last_refusal = None;
         loop {
             let mut dt = self.dt;
             if let Some(m) = self.params.max_step {
@@ -377,14 +511,19 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             }
             let err = self.error_estimate(&big, &two);
             let (accepted, next) = self.controller.next(err, dt);
-            if !accepted {
+            // A jump in the solution (see `across_a_jump`): the two half steps, balanced, are
+            // taken as they are, not extrapolated, and the step is kept.
+            let jump = !accepted && across_a_jump(last_refusal, dt, err);
+            if !accepted && !jump {
                 rejected += 1;
                 reason = "the error estimate stayed above the tolerance";
+                last_refusal = Some((dt, err));
                 self.dt = next;
                 continue;
             }
+            let next = if jump { dt } else { next };
             mid.apply(&two);
-            if self.params.extrapolate {
+            if self.params.extrapolate && !jump {
                 mid.extrapolate(self, &big, &two);
             }
             mid.steps += 1;
@@ -393,7 +532,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             } else {
                 next
             };
-            let (residual, stress_error) = if self.params.extrapolate {
+            let (residual, stress_error) = if self.params.extrapolate && !jump {
                 (mid.report.residual, mid.report.stress_error)
             } else {
                 (two.residual, two.stress_error)
@@ -443,6 +582,20 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         }
         err / self.params.tolerance
     }
+}
+
+/// Whether a step of `dt` refused with the error estimate `err` (over the tolerance) crosses
+/// a jump or a singularity of the solution, given the last refusal `(dt0, err0)` of the same
+/// step: the step shrank at least 3-fold and the estimate fell less than in proportion to it
+/// (observed order below 1, `err > err0 dt/dt0`). A smooth solution's estimate falls with the
+/// square of the step (9-fold at least here); one that does not comes not from the step's
+/// length but from something inside the step that no shorter step resolves. Measured on the
+/// hot-pressing hand-over: a sphere pair that touches inside a step, its fresh neck carrying
+/// the elastic force of its activation with a relaxation time `eta/k_n` of 1e-13 s
+/// (`eta ~ a^4`), whose elastic damping gives an impulse `c_e dF/k_n` however short the step:
+/// the estimate fell as `dt^(1/3)` from 1.6e-7 s down to 7e-17 s (the round-off of the time).
+fn across_a_jump(last_refusal: Option<(f64, f64)>, dt: f64, err: f64) -> bool {
+    last_refusal.is_some_and(|(dt0, err0)| err.is_finite() && dt <= dt0 / 3.0 && err > err0 * (dt / dt0))
 }
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
