@@ -775,3 +775,23 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::across_a_jump;
+
+    #[test]
+    fn a_jump_is_an_estimate_that_falls_slower_than_the_step() {
+        // Smooth: the estimate of a 10 times shorter step is 100 times smaller.
+        assert!(!across_a_jump(Some((1e-6, 40.0)), 1e-7, 0.4));
+        // Order 1 exactly is not yet a jump; below it is.
+        assert!(!across_a_jump(Some((1e-6, 40.0)), 1e-7, 4.0));
+        assert!(across_a_jump(Some((1e-6, 40.0)), 1e-7, 4.0 * (1.0 + 1e-9)));
+        // Measured at the hot-pressing hand-over: dt^(1/3).
+        assert!(across_a_jump(Some((1.609e-7, 5.849e3)), 1.609e-8, 2.757e3));
+        // A step shrunk less than 3-fold, no refusal before, or a NaN estimate: no verdict.
+        assert!(!across_a_jump(Some((1e-6, 40.0)), 0.5e-6, 40.0));
+        assert!(!across_a_jump(None, 1e-7, 40.0));
+        assert!(!across_a_jump(Some((1e-6, 40.0)), 1e-7, f64::NAN));
+    }
+}
