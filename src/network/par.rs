@@ -1,5 +1,10 @@
 //! Fixed-size chunks on rayon (with the `parallel` feature) and sums reduced in chunk order, so
 //! every result of the network solver is the same, bit for bit, whatever the thread count.
+//!
+//! Work of a single chunk, or on a pool of one thread, runs inline on the calling thread: the
+//! chunks and the order of the partial sums are the same, so are the results, and a small
+//! packing (or a one-core run) does not pay rayon's hand-over to the pool and back, which on a
+//! busy machine costs tens of microseconds per call, several calls per CG iteration.
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -8,14 +13,29 @@ use rayon::prelude::*;
 /// on the number of threads.
 pub(crate) const CHUNK: usize = 2048;
 
+/// Whether `n` items are worth handing to the pool: more than one chunk and more than one
+/// thread.
+#[inline]
+fn parallel(n: usize) -> bool {
+    #[cfg(feature = "parallel")]
+    return n > CHUNK && rayon::current_num_threads() > 1;
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = n;
+        false
+    }
+}
+
 /// Calls `f(start, chunk)` for each chunk of `out` (`start` the index of its first item), on
 /// rayon with the `parallel` feature.
 pub(crate) fn for_each_chunk<T: Send>(out: &mut [T], f: impl Fn(usize, &mut [T]) + Sync + Send) {
     #[cfg(feature = "parallel")]
-    out.par_chunks_mut(CHUNK)
-        .enumerate()
-        .for_each(|(c, s)| f(c * CHUNK, s));
-    #[cfg(not(feature = "parallel"))]
+    if parallel(out.len()) {
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, s)| f(c * CHUNK, s));
+        return;
+    }
     out.chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, s)| f(c * CHUNK, s));
@@ -35,20 +55,24 @@ pub(crate) fn sum<const N: usize>(n: usize, f: impl Fn(usize) -> [f64; N] + Sync
         }
         s
     };
-    #[cfg(feature = "parallel")]
-    let parts: Vec<[f64; N]> = (0..chunks).into_par_iter().map(partial).collect();
-    #[cfg(not(feature = "parallel"))]
-    let parts: Vec<[f64; N]> = (0..chunks).map(partial).collect();
     let mut s = [0.0; N];
-    for p in &parts {
+    let mut add = |p: &[f64; N]| {
         for q in 0..N {
             s[q] += p[q];
         }
+    };
+    #[cfg(feature = "parallel")]
+    if parallel(n) {
+        let parts: Vec<[f64; N]> = (0..chunks).into_par_iter().map(partial).collect();
+        parts.iter().for_each(&mut add);
+        return s;
     }
+    (0..chunks).for_each(|c| add(&partial(c)));
     s
 }
 
-/// `max_k f(k)` over `0..n` (0 for `n = 0`; a NaN anywhere gives NaN).
+/// `max_k f(k)` over `0..n` (0 for `n = 0`; a NaN anywhere gives NaN). The maximum does not
+/// depend on the order it is taken in.
 pub(crate) fn max(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
     let pick = |a: f64, b: f64| {
         if a.is_nan() || b.is_nan() {
@@ -57,8 +81,10 @@ pub(crate) fn max(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
             a.max(b)
         }
     };
+    let chunk = |c: usize| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).fold(0.0, pick);
     #[cfg(feature = "parallel")]
-    return (0..n).into_par_iter().map(f).reduce(|| 0.0, pick);
-    #[cfg(not(feature = "parallel"))]
-    return (0..n).map(f).fold(0.0, pick);
+    if parallel(n) {
+        return (0..n.div_ceil(CHUNK)).into_par_iter().map(chunk).reduce(|| 0.0, pick);
+    }
+    (0..n.div_ceil(CHUNK)).map(chunk).fold(0.0, pick)
 }
