@@ -367,10 +367,28 @@ pub(crate) fn residual(set: &ContactSet, lin: &[Linear], z: &Vector, loads: &Loa
     }
 }
 
+/// One contact's row of the operator, packed for the products: what `k_c g_c . x` reads.
+#[derive(Debug, Clone, Copy, Default)]
+struct Row {
+    i: u32,
+    /// The pair's `j`, or `u32::MAX` for a wall contact.
+    j: u32,
+    /// A wall contact's border unknown (`u32::MAX` for a prescribed wall or a pair).
+    border: u32,
+    normal: DVec3,
+    tangent: f64,
+    box_gradient: f64,
+}
+
 /// The operator and its block-Jacobi preconditioner at the current linearisation.
+///
+/// A product `A x` is one pass over the contacts (`s_c = k_c g_c . x`, with the box's sum
+/// `sum_c s_c b_c` taken in the same pass, chunk by chunk) and one over the particles (their
+/// incident contacts' `s_c` times the signed normal, stored per incidence so that the pass
+/// reads memory in order). The sums are the ones of [`par::sum`], chunk partials in order, so
+/// the products are the same bits as the plain loops'.
 pub(crate) struct Operator<'a> {
     pub set: &'a ContactSet,
-    pub lin: &'a [Linear],
     pub drag: f64,
     /// The border unknowns' diagonal regularisation, N/m.
     pub border_drag: Vec<f64>,
@@ -378,8 +396,16 @@ pub(crate) struct Operator<'a> {
     pub inv_blocks: Vec<DMat3>,
     /// Inverse border diagonal.
     pub inv_border: Vec<f64>,
+    rows: Vec<Row>,
+    /// Per incidence (parallel to `set.incident`): the particle part of the contact's
+    /// gradient at that end.
+    signed_normals: Vec<DVec3>,
     /// Scratch: `k_c g_c . x` per contact.
     scratch: Vec<f64>,
+    /// Scratch: the box's partial sums per chunk of contacts.
+    partials: Vec<f64>,
+    /// Scratch: the partial sums of `x . A x` per chunk of particles.
+    dots: Vec<f64>,
 }
 
 impl<'a> Operator<'a> {
@@ -413,48 +439,97 @@ impl<'a> Operator<'a> {
             };
             inv_border[w] = 1.0 / (d + border_drag[w]);
         }
+        let mut rows = vec![Row::default(); lin.len()];
+        par::for_each_chunk(&mut rows, |start, chunk| {
+            for (k, row) in chunk.iter_mut().enumerate() {
+                let (c, l) = (&set.contacts[start + k], &lin[start + k]);
+                let (j, border) = match c.partner {
+                    Partner::Particle { j, .. } => (j, u32::MAX),
+                    Partner::Wall { border, .. } => (u32::MAX, border),
+                };
+                *row = Row {
+                    i: c.i,
+                    j,
+                    border,
+                    normal: l.normal,
+                    tangent: l.tangent,
+                    box_gradient: l.box_gradient,
+                };
+            }
+        });
+        let mut signed_normals = vec![DVec3::ZERO; set.incident.len()];
+        par::for_each_chunk(&mut signed_normals, |start, chunk| {
+            for (k, g) in chunk.iter_mut().enumerate() {
+                let (c, end) = set.incident[start + k];
+                *g = set.contacts[c as usize].particle_gradient(&lin[c as usize], end);
+            }
+        });
         Self {
             set,
-            lin,
             drag,
             border_drag,
             inv_blocks,
             inv_border,
+            rows,
+            signed_normals,
             scratch: vec![0.0; lin.len()],
+            partials: vec![0.0; lin.len().div_ceil(par::CHUNK)],
+            dots: Vec::new(),
         }
     }
 
-    /// `y = A x`.
-    pub fn apply(&mut self, x: &Vector, y: &mut Vector) {
+    /// `y = A x`; returns `x . y` (summed as [`Vector::dot`] sums).
+    pub fn apply(&mut self, x: &Vector, y: &mut Vector) -> f64 {
         let set = self.set;
-        let lin = self.lin;
-        par::for_each_chunk(&mut self.scratch, |start, chunk| {
+        let rows = &self.rows;
+        let box_b = set.box_border;
+        par::for_each_chunk_with(&mut self.scratch, &mut self.partials, |start, chunk, partial| {
+            let mut box_sum = 0.0;
             for (k, s) in chunk.iter_mut().enumerate() {
-                let c = start + k;
-                *s = lin[c].tangent * set.contacts[c].gradient_dot(&lin[c], x, set);
+                let r = &rows[start + k];
+                let zi = x.p[r.i as usize];
+                let gz = if r.j != u32::MAX {
+                    let b = box_b.map_or(0.0, |b| r.box_gradient * x.b[b]);
+                    r.normal.dot(zi - x.p[r.j as usize]) + b
+                } else {
+                    let w = if r.border == u32::MAX {
+                        0.0
+                    } else {
+                        x.b[r.border as usize]
+                    };
+                    -r.normal.dot(zi) + w
+                };
+                *s = r.tangent * gz;
+                box_sum += *s * r.box_gradient;
             }
+            *partial = box_sum;
         });
         let scratch = &self.scratch;
+        let normals = &self.signed_normals;
         let drag = self.drag;
-        par::for_each_chunk(&mut y.p, |start, chunk| {
+        self.dots.resize(x.p.len().div_ceil(par::CHUNK), 0.0);
+        par::for_each_chunk_with(&mut y.p, &mut self.dots, |start, chunk, dot| {
+            let mut d = 0.0;
             for (k, yi) in chunk.iter_mut().enumerate() {
                 let i = start + k;
                 let mut v = drag * x.p[i];
-                for &(c, end) in &set.incident[set.offsets[i] as usize..set.offsets[i + 1] as usize] {
-                    let contact = &set.contacts[c as usize];
-                    v += scratch[c as usize] * contact.particle_gradient(&lin[c as usize], end);
+                for q in set.offsets[i] as usize..set.offsets[i + 1] as usize {
+                    v += scratch[set.incident[q].0 as usize] * normals[q];
                 }
                 *yi = v;
+                d += x.p[i].dot(v);
             }
+            *dot = d;
         });
         for (w, contacts) in set.border_contacts.iter().enumerate() {
-            let s = if Some(w) == set.box_border {
-                par::sum(lin.len(), |c| [scratch[c] * lin[c].box_gradient])[0]
+            let s = if Some(w) == box_b {
+                par::total(&self.partials)
             } else {
                 contacts.iter().map(|&c| scratch[c as usize]).sum()
             };
             y.b[w] = s + self.border_drag[w] * x.b[w];
         }
+        par::total(&self.dots) + x.b.iter().zip(&y.b).map(|(a, b)| a * b).sum::<f64>()
     }
 
     /// `y = M^-1 x`, the block-Jacobi preconditioner.

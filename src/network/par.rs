@@ -41,6 +41,46 @@ pub(crate) fn for_each_chunk<T: Send>(out: &mut [T], f: impl Fn(usize, &mut [T])
         .for_each(|(c, s)| f(c * CHUNK, s));
 }
 
+/// Calls `f(c, chunk, partial)` for each chunk `c` of `out` with its own slot of `partials`
+/// (one per chunk: `partials.len() == out.len().div_ceil(CHUNK)`), on rayon with the
+/// `parallel` feature: a pass that writes `out` and sums per chunk at once. Adding the partials
+/// in chunk order gives the bits of [`sum`].
+pub(crate) fn for_each_chunk_with<T: Send, P: Send>(
+    out: &mut [T],
+    partials: &mut [P],
+    f: impl Fn(usize, &mut [T], &mut P) + Sync + Send,
+) {
+    debug_assert_eq!(partials.len(), out.len().div_ceil(CHUNK));
+    #[cfg(feature = "parallel")]
+    if parallel(out.len()) {
+        out.par_chunks_mut(CHUNK)
+            .zip(partials.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (s, p))| f(c * CHUNK, s, p));
+        return;
+    }
+    out.chunks_mut(CHUNK)
+        .zip(partials.iter_mut())
+        .enumerate()
+        .for_each(|(c, (s, p))| f(c * CHUNK, s, p));
+}
+
+/// Calls `f(c, item)` for each of `items` (the chunks of a pass over several arrays at
+/// once), on rayon with the `parallel` feature when there is more than one.
+pub(crate) fn for_each_item<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    if items.len() > 1 && rayon::current_num_threads() > 1 {
+        items.par_iter_mut().enumerate().for_each(|(c, t)| f(c, t));
+        return;
+    }
+    items.iter_mut().enumerate().for_each(|(c, t)| f(c, t));
+}
+
+/// The partials of [`for_each_chunk_with`] added in chunk order, from `0.0` as [`sum`] adds.
+pub(crate) fn total(partials: &[f64]) -> f64 {
+    partials.iter().fold(0.0, |s, p| s + p)
+}
+
 /// `sum_k f(k)` over `0..n`: each chunk's partial sum in index order, the partials added in
 /// chunk order. `N` sums at once.
 pub(crate) fn sum<const N: usize>(n: usize, f: impl Fn(usize) -> [f64; N] + Sync + Send) -> [f64; N] {
