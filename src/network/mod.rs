@@ -281,6 +281,8 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
     /// Velocities over the last step, the Newton predictor of the next (m/s), per particle,
     /// and of the border unknowns (servo walls m/s, the box 1/s).
     velocity_border: Vec<f64>,
+    /// The state at the start of the step being taken (buffers reused from step to step).
+    start: newton::Start<L::State, W::State>,
 }
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
@@ -353,6 +355,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             report: StepReport::default(),
             stats: observe::Stats::default(),
             velocity_border: vec![0.0; borders],
+            start: newton::Start::default(),
         };
         for v in &mut solver.particles.velocity {
             *v = glam::DVec3::ZERO;

@@ -25,6 +25,132 @@ pub(super) struct Solution {
 /// Why a step's balance was not found.
 pub(super) type Failure = (&'static str, u32, u64);
 
+/// What a step changes, kept at its start in buffers reused from step to step: the second
+/// half step runs on the solver itself, and a refused step goes back to this.
+#[derive(Debug, Clone)]
+pub(super) struct Start<S, T> {
+    pub position: Vec<DVec3>,
+    velocity: Vec<DVec3>,
+    force: Vec<DVec3>,
+    pub domain: Domain,
+    pub walls: Vec<crate::solver::Wall>,
+    states: Vec<S>,
+    wall_states: Vec<Vec<T>>,
+    pair_forces: Vec<f64>,
+    velocity_border: Vec<f64>,
+    strain_rate: f64,
+    time: f64,
+    /// The step the solver was to try (before the step limits).
+    pub dt: f64,
+    stats: super::observe::Stats,
+    /// Per contact key (the pair index, or `pairs + wall n + particle` for a wall contact),
+    /// the index of that contact in the full step's set, `u32::MAX` if it is not there.
+    index: Vec<u32>,
+}
+
+/// A contact's key: its pair index, or after the `pairs` its (wall, particle) over `n`
+/// particles.
+#[inline]
+fn key(c: &Contact, pairs: usize, n: usize) -> usize {
+    match c.partner {
+        Partner::Particle { pair, .. } => pair as usize,
+        Partner::Wall { wall, .. } => pairs + wall as usize * n + c.i as usize,
+    }
+}
+
+impl<S, T> Default for Start<S, T> {
+    fn default() -> Self {
+        Self {
+            position: Vec::new(),
+            velocity: Vec::new(),
+            force: Vec::new(),
+            domain: Domain::unbounded(),
+            walls: Vec::new(),
+            states: Vec::new(),
+            wall_states: Vec::new(),
+            pair_forces: Vec::new(),
+            velocity_border: Vec::new(),
+            strain_rate: 0.0,
+            time: 0.0,
+            dt: 0.0,
+            stats: super::observe::Stats::default(),
+            index: Vec::new(),
+        }
+    }
+}
+
+impl<S: Copy, T: Copy> Start<S, T> {
+    /// Indexes the contacts of the full step `big` by key (`pairs` listed pairs, `n`
+    /// particles, `walls` walls).
+    fn index_contacts(&mut self, big: &Solution, pairs: usize, n: usize, walls: usize) {
+        self.index.resize(pairs + walls * n, u32::MAX);
+        for (k, c) in big.set.contacts.iter().enumerate() {
+            self.index[key(c, pairs, n)] = k as u32;
+        }
+    }
+
+    /// Clears the index of [`index_contacts`](Self::index_contacts).
+    fn clear_index(&mut self, big: &Solution, pairs: usize, n: usize) {
+        for c in &big.set.contacts {
+            self.index[key(c, pairs, n)] = u32::MAX;
+        }
+    }
+
+    /// The full step's contact of the same key as `c`, if it has one.
+    #[inline]
+    fn in_big(&self, c: &Contact, pairs: usize, n: usize) -> Option<usize> {
+        let k = self.index[key(c, pairs, n)];
+        (k != u32::MAX).then_some(k as usize)
+    }
+
+    /// Keeps the state of `net`.
+    pub fn save<L, W>(&mut self, net: &NetworkSolver<L, W>)
+    where
+        L: ContactModel<State = S>,
+        W: ContactModel<State = T>,
+    {
+        self.position.clone_from(&net.particles.position);
+        self.velocity.clone_from(&net.particles.velocity);
+        self.force.clone_from(&net.particles.force);
+        self.domain = net.domain;
+        self.walls.clone_from(&net.walls);
+        self.states.clone_from(&net.states);
+        self.wall_states.resize_with(net.wall_states.len(), Vec::new);
+        for (a, b) in self.wall_states.iter_mut().zip(&net.wall_states) {
+            a.clone_from(b);
+        }
+        self.pair_forces.clone_from(&net.pair_forces);
+        self.velocity_border.clone_from(&net.velocity_border);
+        self.strain_rate = net.strain_rate;
+        self.time = net.time;
+        self.dt = net.dt;
+        self.stats = net.stats;
+    }
+
+    /// Puts the kept state back into `net`.
+    pub fn restore<L, W>(&self, net: &mut NetworkSolver<L, W>)
+    where
+        L: ContactModel<State = S>,
+        W: ContactModel<State = T>,
+    {
+        net.particles.position.clone_from(&self.position);
+        net.particles.velocity.clone_from(&self.velocity);
+        net.particles.force.clone_from(&self.force);
+        net.domain = self.domain;
+        net.walls.clone_from(&self.walls);
+        net.states.clone_from(&self.states);
+        for (a, b) in net.wall_states.iter_mut().zip(&self.wall_states) {
+            a.clone_from(b);
+        }
+        net.pair_forces.clone_from(&self.pair_forces);
+        net.velocity_border.clone_from(&self.velocity_border);
+        net.strain_rate = self.strain_rate;
+        net.time = self.time;
+        net.dt = self.dt;
+        net.stats = self.stats;
+    }
+}
+
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// The contacts admitted to a step from the current configuration.
     pub(super) fn contact_set(&self, dt: f64) -> ContactSet {
@@ -356,14 +482,29 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             };
             let outcome = self.solve(dt, predictor(dt)).and_then(|big| {
                 let half = self.solve(0.5 * dt, predictor(0.5 * dt))?;
-                let mut mid = self.clone();
-                mid.apply(&half);
-                let two = mid.solve(0.5 * dt, half.z.clone())?;
-                Ok((big, half, mid, two))
+                Ok((big, half))
             });
-            let (big, half, mut mid, two) = match outcome {
+            let (big, half) = match outcome {
                 Ok(o) => o,
                 Err((why, nw, li)) => {
+                    reason = why;
+                    newton += nw;
+                    linear_its += li;
+                    rejected += 1;
+                    self.dt = 0.25 * dt;
+                    continue;
+                }
+            };
+            // The second half step starts from the first's end: keep what a step changes, to
+            // go back to it if the step is refused.
+            let mut start = std::mem::take(&mut self.start);
+            start.save(self);
+            self.apply(&half);
+            let two = match self.solve(0.5 * dt, half.z.clone()) {
+                Ok(two) => two,
+                Err((why, nw, li)) => {
+                    start.restore(self);
+                    self.start = start;
                     reason = why;
                     newton += nw;
                     linear_its += li;
@@ -379,30 +520,38 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     *t += st;
                 }
             }
-            let err = self.error_estimate(&big, &two);
+            let (pairs, n) = (self.list.pairs().len(), self.particles.len());
+            start.index_contacts(&big, pairs, n, self.walls.len());
+            let err = self.error_estimate(&start, &big, &two);
             let (accepted, next) = self.controller.next(err, dt);
             if !accepted {
+                start.clear_index(&big, pairs, n);
+                start.restore(self);
+                self.start = start;
                 rejected += 1;
                 reason = "the error estimate stayed above the tolerance";
                 self.dt = next;
                 continue;
             }
-            mid.apply(&two);
-            if self.params.extrapolate {
-                mid.extrapolate(self, &big, &two);
-            }
-            mid.steps += 1;
-            mid.dt = if last && next < self.dt {
-                self.dt.max(next)
-            } else {
-                next
-            };
+            self.apply(&two);
             let (residual, stress_error) = if self.params.extrapolate {
-                (mid.report.residual, mid.report.stress_error)
+                let (iterations, seconds) = self.extrapolate(&start, &big, two);
+                times[2] += seconds;
+                linear_its += u64::from(iterations);
+                (self.report.residual, self.report.stress_error)
             } else {
                 (two.residual, two.stress_error)
             };
-            mid.report = super::StepReport {
+            start.clear_index(&big, pairs, n);
+            self.start = start;
+            self.steps += 1;
+            let dt_before = self.start.dt;
+            self.dt = if last && next < dt_before {
+                dt_before.max(next)
+            } else {
+                next
+            };
+            self.report = super::StepReport {
                 residual,
                 stress_error,
                 newton_iterations: newton,
@@ -413,10 +562,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 assembly_seconds: times[1],
                 solve_seconds: times[2],
             };
-            if mid.list.needs_rebuild(&mid.domain, &mid.particles.position) {
-                mid.rebuild()?;
+            if self.list.needs_rebuild(&self.domain, &self.particles.position) {
+                self.rebuild()?;
             }
-            *self = mid;
             return Ok(());
         }
     }
@@ -424,23 +572,14 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// The step-doubling estimate over the tolerance: the largest difference of a contact's
     /// end-of-step overlap between the full step and the two half steps, relative to the
     /// overlap (at least a hundredth of the mean overlap).
-    fn error_estimate(&self, big: &Solution, two: &Solution) -> f64 {
-        // Contacts by key: the pair index, or (wall, particle) after the pairs.
-        let pairs = self.list.pairs().len();
-        let n = self.particles.len();
-        let key = |c: &Contact| match c.partner {
-            Partner::Particle { pair, .. } => pair as usize,
-            Partner::Wall { wall, .. } => pairs + wall as usize * n + c.i as usize,
-        };
-        let mut of_big = std::collections::HashMap::with_capacity(big.set.contacts.len());
-        for (c, l) in big.set.contacts.iter().zip(&big.lin) {
-            of_big.insert(key(c), l.overlap);
-        }
+    fn error_estimate(&self, start: &Start<L::State, W::State>, big: &Solution, two: &Solution) -> f64 {
+        let (pairs, n) = (self.list.pairs().len(), self.particles.len());
         let [sum, count] = par::sum(two.lin.len(), |k| [two.lin[k].overlap.abs(), 1.0]);
         let floor = if count > 0.0 { 0.01 * sum / count } else { 0.0 };
         let mut err: f64 = 0.0;
         for (c, l) in two.set.contacts.iter().zip(&two.lin) {
-            if let Some(&ub) = of_big.get(&key(c)) {
+            if let Some(k) = start.in_big(c, pairs, n) {
+                let ub = big.lin[k].overlap;
                 let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
                 err = err.max((l.overlap - ub).abs() / scale);
             }
@@ -455,11 +594,18 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// become `2 x_two - x_big`, every contact's force `2 F_two - F_big`, projected back onto
     /// the balance (one linear solve: the force change `k_c g_c . lambda` with `A lambda` the
     /// residual), and each contact's state is rebuilt to carry it ([`ContactModel::activate`]).
-    pub(super) fn extrapolate(&mut self, start: &Self, big: &Solution, two: &Solution) {
+    ///
+    /// Returns the projection's CG iterations and wall time (s).
+    pub(super) fn extrapolate(
+        &mut self,
+        start: &Start<L::State, W::State>,
+        big: &Solution,
+        two: Solution,
+    ) -> (u32, f64) {
         let lo = start.domain.lo();
         let eps_big = big.set.box_border.map_or(0.0, |b| big.z.b[b] / big.set.ell);
         for (i, x) in self.particles.position.iter_mut().enumerate() {
-            let x0 = start.particles.position[i];
+            let x0 = start.position[i];
             let xb = if big.set.box_border.is_some() {
                 lo + (1.0 + eps_big) * (x0 - lo) + big.z.p[i]
             } else {
@@ -487,23 +633,13 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let p_big = start.walls[w].point + wall.normal * ds;
             wall.point = 2.0 * wall.point - p_big;
         }
-        // The forces of the full step by contact key.
-        let pairs = start.list.pairs().len();
-        let n = self.particles.len();
-        let key = |c: &Contact| match c.partner {
-            Partner::Particle { pair, .. } => pair as usize,
-            Partner::Wall { wall, .. } => pairs + wall as usize * n + c.i as usize,
-        };
-        let mut of_big = std::collections::HashMap::with_capacity(big.set.contacts.len());
-        for (c, l) in big.set.contacts.iter().zip(&big.lin) {
-            of_big.insert(key(c), l.force.total);
-        }
+        let (pairs, n) = (self.list.pairs().len(), self.particles.len());
         // Extrapolated forces at the extrapolated geometry.
         let set = &two.set;
         let mut lin = two.lin.clone();
         let p = &self.particles;
         for (c, l) in set.contacts.iter().zip(lin.iter_mut()) {
-            let f_big = of_big.get(&key(c)).copied().unwrap_or(l.force.total);
+            let f_big = start.in_big(c, pairs, n).map_or(l.force.total, |k| big.lin[k].force.total);
             l.force.total = 2.0 * l.force.total - f_big;
             match c.partner {
                 Partner::Particle { j, pair } => {
@@ -541,10 +677,12 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let [s, count] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
         let drag = regularise::drag(self.params.drag_ratio, if count > 0.0 { s / count } else { 0.0 });
         let mut lambda = Vector::default();
-        {
+        let clock = Instant::now();
+        let projection = {
             let mut op = Operator::new(set, &lin, drag, 0.0);
-            linear::pcg(&mut op, &g, &mut lambda, 1e-12, self.params.max_linear_iterations);
-        }
+            linear::pcg(&mut op, &g, &mut lambda, 1e-12, self.params.max_linear_iterations)
+        };
+        let projection = (projection.iterations, clock.elapsed().as_secs_f64());
         let dt = two.step.dt();
         let mut law = self.law.clone();
         law.prepare(&two.step);
@@ -580,19 +718,18 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             }
         }
         for (k, x) in self.particles.velocity.iter_mut().enumerate() {
-            *x = (self.particles.position[k] - start.particles.position[k]) / (2.0 * dt);
+            *x = (self.particles.position[k] - start.position[k]) / (2.0 * dt);
         }
         let extrapolated = Solution {
-            set: two.set.clone(),
             lin,
-            z: two.z.clone(),
-            step: two.step,
             newton: 0,
             linear: 0,
             residual: 0.0,
             stress_error: 0.0,
             times: [0.0; 3],
+            ..two
         };
+        let set = &extrapolated.set;
         self.stats = self.stats_of(&extrapolated);
         let mut wall_force = vec![DVec3::ZERO; self.walls.len()];
         for (c, l) in extrapolated.set.contacts.iter().zip(&extrapolated.lin) {
@@ -624,5 +761,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         self.report.stress_error = box_b.map_or(0.0, |b| {
             (g.b[b] * set.ell / (3.0 * self.volume_of(&self.domain))).abs()
         });
+        projection
     }
 }
