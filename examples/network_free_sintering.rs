@@ -1,0 +1,106 @@
+//! Free sintering of a packing with the quasi-static network solver at the real time scale:
+//! the illustrative material (`docs/model.md` section 7) at 1673 K, no time scaling, a
+//! periodic box held at 0 Pa mean stress, for `T` seconds (10 h by default), at each of the
+//! tolerances given; prints the wall time, the steps, the relative density at the end and its
+//! difference from the run at the smallest tolerance (the reference).
+//!
+//! The green body: a LAMMPS packing (`data:PATH`, e.g. the 10k packing decompressed) scaled to
+//! 10 um spheres and pressed by shrinking every coordinate by `0.25 %` (contacts of the
+//! packing overlap by about `0.005 R`, a neck of `0.1 R`), or a disordered FCC lattice
+//! (`fcc:N`).
+//!
+//! `cargo run --release --example network_free_sintering -- data:/tmp/packing_10k.data 36000 1e-4 1e-5`
+//!
+//! Progress lines (every 20 steps) go to stderr. One thread: `RAYON_NUM_THREADS=1`.
+#[path = "network_support/packing.rs"]
+mod packing;
+
+use packing::{R, fcc, packing, peak_rss};
+use sinterdem::network::{NetworkParams, NetworkSolver};
+use sinterdem::schedule::{Schedule, Sign};
+use sinterdem::{Sintering, SinteringParams};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let source = args.next().unwrap_or_else(|| "fcc:1000".into());
+    let end: f64 = args
+        .next()
+        .map_or(36_000.0, |s| s.parse().expect("end time in s"));
+    let mut tolerances: Vec<f64> = args.map(|s| s.parse().expect("a tolerance")).collect();
+    if tolerances.is_empty() {
+        tolerances = vec![1e-4, 1e-5];
+    }
+    let law = Sintering::new(SinteringParams::default()).unwrap();
+    let mut results = Vec::new();
+    for &tolerance in &tolerances {
+        let (p, domain) = if let Some(path) = source.strip_prefix("data:") {
+            packing(path, 0.0025)
+        } else {
+            fcc(source
+                .strip_prefix("fcc:")
+                .unwrap_or(&source)
+                .parse()
+                .expect("fcc:N"))
+        };
+        let n = p.len();
+        let mut params = NetworkParams::default();
+        params.tolerance = tolerance;
+        params.skin = 0.2 * R;
+        params.box_stress = Some(Schedule::new("box_stress", 0.0, Sign::Any).unwrap());
+        let clock = std::time::Instant::now();
+        let mut net = NetworkSolver::new(law, law, p, domain, vec![], params).unwrap();
+        let density0 = net.relative_density();
+        let (mut newton, mut cg, mut rejected) = (0u64, 0u64, 0u64);
+        let [mut c, mut a, mut s] = [0.0; 3];
+        while net.time() < end {
+            if let Err(e) = net.step_toward(end) {
+                eprintln!("tolerance {tolerance:e}: stopped: {e}");
+                break;
+            }
+            let r = *net.report();
+            newton += u64::from(r.newton_iterations);
+            cg += r.linear_iterations;
+            rejected += u64::from(r.rejected);
+            c += r.contact_seconds;
+            a += r.assembly_seconds;
+            s += r.solve_seconds;
+            if net.steps() % 20 == 0 {
+                eprintln!(
+                    "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s",
+                    net.steps(),
+                    net.time(),
+                    net.dt(),
+                    net.relative_density(),
+                    clock.elapsed().as_secs_f64()
+                );
+            }
+        }
+        let wall = clock.elapsed().as_secs_f64();
+        let density = net.relative_density();
+        println!(
+            "{source}: {n} spheres, tolerance {tolerance:e}: t = {:.4e} s in {wall:.1} s wall, {} steps ({rejected} refused), \
+             Newton {newton}, CG {cg}; contacts {c:.1} s, assembly {a:.1} s, solve {s:.1} s, other {:.1} s; \
+             density {density0:.6} -> {density:.8}, coordination {:.3}, mean neck {:.4e} m; peak RSS {:.0} bytes per sphere",
+            net.time(),
+            net.steps(),
+            wall - c - a - s,
+            net.coordination(),
+            net.mean_neck_radius(),
+            peak_rss() as f64 / n as f64
+        );
+        results.push((tolerance, net.time(), density));
+    }
+    if let Some(&(t_ref, time_ref, d_ref)) = results.iter().min_by(|x, y| x.0.total_cmp(&y.0)) {
+        for (tol, time, d) in &results {
+            println!(
+                "tolerance {tol:e}: density {d:.8}, difference from tolerance {t_ref:e}: {:.3e}{}",
+                d - d_ref,
+                if *time == time_ref {
+                    ""
+                } else {
+                    " (the runs ended at different times)"
+                }
+            );
+        }
+    }
+}
