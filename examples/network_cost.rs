@@ -16,7 +16,7 @@
 #[path = "network_support/packing.rs"]
 mod packing;
 
-use packing::{R, fcc, packing, peak_rss};
+use packing::{R, cpu_seconds, fcc, packing, peak_rss};
 use sinterdem::network::{NetworkParams, NetworkSolver, StepReport};
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::{Sintering, SinteringParams};
@@ -66,6 +66,7 @@ fn main() {
         let setup = setup.elapsed().as_secs_f64();
         let mut rows: Vec<(f64, StepReport)> = Vec::new();
         let start = std::time::Instant::now();
+        let cpu0 = cpu_seconds();
         for _ in 0..steps {
             let t = std::time::Instant::now();
             net.step().unwrap();
@@ -80,6 +81,7 @@ fn main() {
             }
         }
         let total = start.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - cpu0;
         let med = |f: &dyn Fn(&(f64, StepReport)) -> f64| {
             let mut v: Vec<f64> = rows.iter().map(f).collect();
             v.sort_by(f64::total_cmp);
@@ -95,7 +97,7 @@ fn main() {
         println!(
             "{label}: {n} spheres, {} contacts per sphere: {step:.4} s per step (median), {:.0} ns per sphere-step; \
              contacts {:.0}, assembly {:.0}, solve {:.0}, other {:.0} ns per sphere-step; Newton {} CG {} per step; \
-             rejected {}; setup {setup:.2} s; {steps} steps in {total:.2} s to t = {:.4e} s; peak RSS {:.0} bytes per sphere \
+             rejected {}; setup {setup:.2} s; {steps} steps in {total:.2} s wall, {cpu:.2} s CPU ({:.0} ns CPU per sphere-step) to t = {:.4e} s; peak RSS {:.0} bytes per sphere \
              (process so far); fingerprint {:016x}",
             net.coordination(),
             per(step),
@@ -106,6 +108,7 @@ fn main() {
             med(&|r| f64::from(r.1.newton_iterations)),
             med(&|r| r.1.linear_iterations as f64),
             rows.iter().map(|r| r.1.rejected).sum::<u32>(),
+            per(cpu / steps as f64),
             net.time(),
             peak_rss() as f64 / n as f64,
             fingerprint(&net),

@@ -15,7 +15,7 @@
 #[path = "network_support/packing.rs"]
 mod packing;
 
-use packing::{R, fcc, packing, peak_rss};
+use packing::{R, cpu_seconds, fcc, packing, peak_rss};
 use sinterdem::network::{NetworkParams, NetworkSolver};
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::{Sintering, SinteringParams};
@@ -48,12 +48,29 @@ fn main() {
         params.skin = 0.2 * R;
         params.box_stress = Some(Schedule::new("box_stress", 0.0, Sign::Any).unwrap());
         let clock = std::time::Instant::now();
+        let cpu0 = cpu_seconds();
         let mut net = NetworkSolver::new(law, law, p, domain, vec![], params).unwrap();
         let density0 = net.relative_density();
         let (mut newton, mut cg, mut rejected) = (0u64, 0u64, 0u64);
         let [mut c, mut a, mut s] = [0.0; 3];
+        // Checkpoints at every decade of time from 1 ms, and the end: the density at each is
+        // printed as it is reached, so that runs that do not finish compare where they got.
+        let mut checkpoints: Vec<f64> = (-3..=5).map(|e| 10f64.powi(e)).filter(|t| *t < end).collect();
+        checkpoints.push(end);
+        let mut next = 0;
         while net.time() < end {
-            if let Err(e) = net.step_toward(end) {
+            if net.time() >= checkpoints[next] {
+                println!(
+                    "tolerance {tolerance:e}: checkpoint t = {:.4e} s: density {:.8}, step {}, wall {:.1} s, CPU {:.1} s",
+                    net.time(),
+                    net.relative_density(),
+                    net.steps(),
+                    clock.elapsed().as_secs_f64(),
+                    cpu_seconds() - cpu0
+                );
+                next += 1;
+            }
+            if let Err(e) = net.step_toward(checkpoints[next]) {
                 eprintln!("tolerance {tolerance:e}: stopped: {e}");
                 break;
             }
@@ -66,19 +83,21 @@ fn main() {
             s += r.solve_seconds;
             if net.steps() % 20 == 0 {
                 eprintln!(
-                    "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s",
+                    "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s cpu {:.1} s",
                     net.steps(),
                     net.time(),
                     net.dt(),
                     net.relative_density(),
-                    clock.elapsed().as_secs_f64()
+                    clock.elapsed().as_secs_f64(),
+                    cpu_seconds() - cpu0
                 );
             }
         }
         let wall = clock.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - cpu0;
         let density = net.relative_density();
         println!(
-            "{source}: {n} spheres, tolerance {tolerance:e}: t = {:.4e} s in {wall:.1} s wall, {} steps ({rejected} refused), \
+            "{source}: {n} spheres, tolerance {tolerance:e}: t = {:.4e} s in {wall:.1} s wall, {cpu:.1} s CPU, {} steps ({rejected} refused), \
              Newton {newton}, CG {cg}; contacts {c:.1} s, assembly {a:.1} s, solve {s:.1} s, other {:.1} s; \
              density {density0:.6} -> {density:.8}, coordination {:.3}, mean neck {:.4e} m; peak RSS {:.0} bytes per sphere",
             net.time(),

@@ -129,3 +129,145 @@ pub(crate) fn pcg_in(
         relative_residual: (rr / bb).sqrt(),
     }
 }
+
+/// The linear system of one Newton update, assembled, for comparing linear solvers
+/// (`examples`/tools that time a sparse direct solve against the PCG on the same system).
+/// Not a stable interface.
+#[doc(hidden)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSystem {
+    /// Unknowns: three per particle (`3 i + axis`), then the border unknowns.
+    pub dimension: usize,
+    /// The lower triangle of `A` (row >= column), one entry per position, N/m.
+    pub lower: Vec<(usize, usize, f64)>,
+    /// The right-hand side `G`, N.
+    pub rhs: Vec<f64>,
+    /// The PCG's solution at the solver's `linear_tolerance`, m.
+    pub pcg_solution: Vec<f64>,
+    /// Its CG iterations.
+    pub pcg_iterations: u32,
+    /// Its wall time, s: the operator's assembly (rows, preconditioner) and the solve.
+    pub pcg_seconds: f64,
+}
+
+impl<L: crate::law::ContactModel, W: crate::law::ContactModel> super::NetworkSolver<L, W> {
+    /// The first Newton update of a step of `dt` (s) from now, at the predictor (the last
+    /// step's velocities), assembled ([`LinearSystem`]), with the PCG's solve of it.
+    /// Not a stable interface: for benchmarks of the linear solve.
+    ///
+    /// # Errors
+    /// [`super::NetworkError::Parameter`] for a `dt` that is not a finite value > 0.
+    #[doc(hidden)]
+    pub fn linear_system(&self, dt: f64) -> Result<LinearSystem, super::NetworkError> {
+        use super::assembly::{self, Loads, Partner};
+        let t1 = self.time + dt;
+        let step = crate::law::Step::new(dt, t1, self.params.temperature.value(t1))?;
+        let mut law = self.law.clone();
+        law.prepare(&step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&step);
+        let set = self.contact_set(dt);
+        let n = self.particles.len();
+        let borders = set.borders();
+        let z = Vector {
+            p: self.particles.velocity.iter().map(|v| *v * dt).collect(),
+            b: self.velocity_border.iter().map(|v| v * dt).collect(),
+        };
+        let mut lin = Vec::new();
+        assembly::evaluate(
+            &law,
+            &wall_law,
+            &set,
+            &self.states,
+            &self.wall_states,
+            &z,
+            &step,
+            &mut lin,
+        );
+        let [s, c] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
+        let drag = super::regularise::drag(self.params.drag_ratio, if c > 0.0 { s / c } else { 0.0 });
+        let wall_targets: Vec<f64> = self
+            .walls
+            .iter()
+            .filter_map(|w| match &w.motion {
+                crate::solver::WallMotion::Servo { pressure, .. } => Some(pressure.value(t1) * w.area),
+                _ => None,
+            })
+            .collect();
+        let sigma = self.params.box_stress.as_ref().map_or(0.0, |s| s.value(t1));
+        let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
+        let volume = self.volume_of(&self.domain) * (1.0 + strain).powi(3);
+        let loads = Loads {
+            drag,
+            wall_targets: &wall_targets,
+            box_target: 3.0 * volume * sigma,
+        };
+        let mut g = Vector::default();
+        assembly::residual(&set, &lin, &z, &loads, &mut g);
+        let clock = std::time::Instant::now();
+        let mut x = Vector::default();
+        let solved = {
+            let mut op = Operator::new(&set, &lin, drag, 0.0);
+            pcg(
+                &mut op,
+                &g,
+                &mut x,
+                self.params.linear_tolerance,
+                self.params.max_linear_iterations,
+            )
+        };
+        let pcg_seconds = clock.elapsed().as_secs_f64();
+        // A = sum_c k_c g_c g_c^T + drag I, entries summed per position.
+        let dimension = 3 * n + borders;
+        let mut entries = std::collections::BTreeMap::<(usize, usize), f64>::new();
+        for k in 0..dimension {
+            *entries.entry((k, k)).or_insert(0.0) += drag;
+        }
+        for (contact, l) in set.contacts.iter().zip(&lin) {
+            let mut gv: Vec<(usize, f64)> = Vec::with_capacity(7);
+            let i = contact.i as usize;
+            match contact.partner {
+                Partner::Particle { j, .. } => {
+                    for a in 0..3 {
+                        gv.push((3 * i + a, l.normal[a]));
+                        gv.push((3 * j as usize + a, -l.normal[a]));
+                    }
+                    if let Some(b) = set.box_border {
+                        gv.push((3 * n + b, l.box_gradient));
+                    }
+                }
+                Partner::Wall { border, .. } => {
+                    for a in 0..3 {
+                        gv.push((3 * i + a, -l.normal[a]));
+                    }
+                    if border != u32::MAX {
+                        gv.push((3 * n + border as usize, 1.0));
+                    }
+                }
+            }
+            for &(r, gr) in &gv {
+                for &(q, gq) in &gv {
+                    if r >= q {
+                        *entries.entry((r, q)).or_insert(0.0) += l.tangent * gr * gq;
+                    }
+                }
+            }
+        }
+        let flat = |v: &Vector| {
+            let mut out = Vec::with_capacity(dimension);
+            for p in &v.p {
+                out.extend([p.x, p.y, p.z]);
+            }
+            out.extend(&v.b);
+            out
+        };
+        Ok(LinearSystem {
+            dimension,
+            lower: entries.into_iter().map(|((r, q), v)| (r, q, v)).collect(),
+            rhs: flat(&g),
+            pcg_solution: flat(&x),
+            pcg_iterations: solved.iterations,
+            pcg_seconds,
+        })
+    }
+}

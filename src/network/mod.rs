@@ -48,6 +48,8 @@ mod observe;
 mod par;
 mod regularise;
 
+#[doc(hidden)]
+pub use linear::LinearSystem;
 pub use regularise::{DEFAULT_DRAG_RATIO, DEFAULT_SMALLEST_NECK};
 
 use crate::error::{ParameterError, positive};
