@@ -15,15 +15,10 @@ pub(crate) const CHUNK: usize = 2048;
 
 /// Whether `n` items are worth handing to the pool: more than one chunk and more than one
 /// thread.
+#[cfg(feature = "parallel")]
 #[inline]
 fn parallel(n: usize) -> bool {
-    #[cfg(feature = "parallel")]
-    return n > CHUNK && rayon::current_num_threads() > 1;
-    #[cfg(not(feature = "parallel"))]
-    {
-        let _ = n;
-        false
-    }
+    n > CHUNK && rayon::current_num_threads() > 1
 }
 
 /// Calls `f(start, chunk)` for each chunk of `out` (`start` the index of its first item), on
