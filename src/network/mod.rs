@@ -217,7 +217,8 @@ pub struct StepReport {
     pub stress_error: f64,
     /// Newton iterations of the step (its three solves: the full step and two half steps).
     pub newton_iterations: u32,
-    /// Conjugate-gradient iterations of the step, summed over its Newton iterations.
+    /// Conjugate-gradient iterations of the step, summed over its Newton iterations and the
+    /// extrapolation's projection.
     pub linear_iterations: u64,
     /// Steps refused before this one was accepted (error too large, or no balance found).
     pub rejected: u32,
@@ -227,7 +228,8 @@ pub struct StepReport {
     pub contact_seconds: f64,
     /// Wall time of the assembly (residual, preconditioner) of the step, s.
     pub assembly_seconds: f64,
-    /// Wall time of the linear solves of the step, s.
+    /// Wall time of the linear solves of the step (the extrapolation's projection included,
+    /// with the assembly of its operator), s.
     pub solve_seconds: f64,
 }
 
