@@ -48,6 +48,8 @@ mod observe;
 mod par;
 mod regularise;
 
+#[doc(hidden)]
+pub use linear::LinearSystem;
 pub use regularise::{DEFAULT_DRAG_RATIO, DEFAULT_SMALLEST_NECK};
 
 use crate::error::{ParameterError, positive};
@@ -215,7 +217,8 @@ pub struct StepReport {
     pub stress_error: f64,
     /// Newton iterations of the step (its three solves: the full step and two half steps).
     pub newton_iterations: u32,
-    /// Conjugate-gradient iterations of the step, summed over its Newton iterations.
+    /// Conjugate-gradient iterations of the step, summed over its Newton iterations and the
+    /// extrapolation's projection.
     pub linear_iterations: u64,
     /// Steps refused before this one was accepted (error too large, or no balance found).
     pub rejected: u32,
@@ -225,7 +228,8 @@ pub struct StepReport {
     pub contact_seconds: f64,
     /// Wall time of the assembly (residual, preconditioner) of the step, s.
     pub assembly_seconds: f64,
-    /// Wall time of the linear solves of the step, s.
+    /// Wall time of the linear solves of the step (the extrapolation's projection included,
+    /// with the assembly of its operator), s.
     pub solve_seconds: f64,
 }
 
@@ -281,6 +285,8 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
     /// Velocities over the last step, the Newton predictor of the next (m/s), per particle,
     /// and of the border unknowns (servo walls m/s, the box 1/s).
     velocity_border: Vec<f64>,
+    /// The state at the start of the step being taken (buffers reused from step to step).
+    start: newton::Start<L::State, W::State>,
 }
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
@@ -353,6 +359,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             report: StepReport::default(),
             stats: observe::Stats::default(),
             velocity_border: vec![0.0; borders],
+            start: newton::Start::default(),
         };
         for v in &mut solver.particles.velocity {
             *v = glam::DVec3::ZERO;
