@@ -37,9 +37,9 @@
 //! `--reference` (default `1e-5`), `--points` (default `30`), `--stage` (fraction of the
 //! scene's sintering stage to run, in (0, 1], default 1).
 
+use sinterdem::ContactModel;
 use sinterdem::law::Law;
 use sinterdem::network::{NetworkParams, NetworkSolver};
-use sinterdem::ContactModel;
 use sinterdem::solver::{Solver, SolverCheckpoint};
 use sinterdem::spec::{Model, ModelKind, Scene, SceneSpec, WallLaw};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Sintering};
@@ -96,7 +96,12 @@ fn options() -> Result<Options, Error> {
         let v = args.next().ok_or_else(|| format!("--{name}: expected a value"))?;
         match name {
             "scenes" => o.scenes = v.split(',').map(|s| s.trim().to_owned()).collect(),
-            "count" => o.count = Some(v.parse().map_err(|_| format!("--count {v:?}: expected a whole number"))?),
+            "count" => {
+                o.count = Some(
+                    v.parse()
+                        .map_err(|_| format!("--count {v:?}: expected a whole number"))?,
+                )
+            }
             "time-scales" => o.time_scales = list(&v, name)?,
             "mass-scalings" => o.mass_scalings = list(&v, name)?,
             "tolerances" => o.tolerances = list(&v, name)?,
@@ -189,7 +194,12 @@ fn dynamic(
         }
         density.push(rho);
     }
-    Ok((status, started.elapsed().as_secs_f64(), s.steps() - steps0, density))
+    Ok((
+        status,
+        started.elapsed().as_secs_f64(),
+        s.steps() - steps0,
+        density,
+    ))
 }
 
 /// The quasi-static solver from the hand-over solver `h` (law at the scene's time scale
@@ -217,7 +227,12 @@ fn quasi_static(
         }
         density.push(net.relative_density());
     }
-    Ok((status, started.elapsed().as_secs_f64(), net.steps() - steps0, density))
+    Ok((
+        status,
+        started.elapsed().as_secs_f64(),
+        net.steps() - steps0,
+        density,
+    ))
 }
 
 /// The runs of one scene, and the reference's description.
@@ -247,7 +262,9 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
     let t_h = ramp.start + ramp.width;
     let stage = (scene.end_time - t_h) * o.stage;
     let real_seconds = stage * s0;
-    let real: Vec<f64> = (0..=o.points).map(|k| real_seconds * k as f64 / o.points as f64).collect();
+    let real: Vec<f64> = (0..=o.points)
+        .map(|k| real_seconds * k as f64 / o.points as f64)
+        .collect();
     let law = blend(&scene.law)?;
     let wall_law = match scene.wall_law.clone() {
         WallLaw::KelvinVoigt(w) => w,
@@ -257,7 +274,9 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
     };
     let packing = scene.packing.generate()?;
     let count = packing.radii.len();
-    let particles = scene.packing.particles(&packing, scene.density, scene.mass_scaling)?;
+    let particles = scene
+        .packing
+        .particles(&packing, scene.density, scene.mass_scaling)?;
     let walls = scene
         .walls
         .iter()
@@ -349,12 +368,12 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
             format!("quasi-static at tolerance {:e}", o.reference),
         )
     } else {
-        let tight = (n_qs..runs.len())
-            .filter(|&k| full(&runs[k]))
-            .min_by(|&a, &b| {
-                let key = |r: &Run| (r.time_scale, r.mass_scaling);
-                key(&runs[a]).partial_cmp(&key(&runs[b])).unwrap_or(std::cmp::Ordering::Equal)
-            });
+        let tight = (n_qs..runs.len()).filter(|&k| full(&runs[k])).min_by(|&a, &b| {
+            let key = |r: &Run| (r.time_scale, r.mass_scaling);
+            key(&runs[a])
+                .partial_cmp(&key(&runs[b]))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
         match tight {
             Some(k) => (
                 Some(k),
@@ -383,7 +402,12 @@ fn errors(r: &Run, reference: &Run) -> Option<(f64, f64)> {
     if r.status != "ok" || r.density.len() != reference.density.len() {
         return None;
     }
-    let d: Vec<f64> = r.density.iter().zip(&reference.density).map(|(a, b)| (a - b).abs()).collect();
+    let d: Vec<f64> = r
+        .density
+        .iter()
+        .zip(&reference.density)
+        .map(|(a, b)| (a - b).abs())
+        .collect();
     Some((d.iter().copied().fold(0.0, f64::max), *d.last()?))
 }
 
@@ -409,9 +433,21 @@ fn main() -> Result<(), Error> {
                 s.count,
                 s.real_seconds,
                 r.solver,
-                if r.time_scale > 0.0 { format!("{:e}", r.time_scale) } else { String::new() },
-                if r.mass_scaling > 0.0 { format!("{:e}", r.mass_scaling) } else { String::new() },
-                if r.tolerance > 0.0 { format!("{:e}", r.tolerance) } else { String::new() },
+                if r.time_scale > 0.0 {
+                    format!("{:e}", r.time_scale)
+                } else {
+                    String::new()
+                },
+                if r.mass_scaling > 0.0 {
+                    format!("{:e}", r.mass_scaling)
+                } else {
+                    String::new()
+                },
+                if r.tolerance > 0.0 {
+                    format!("{:e}", r.tolerance)
+                } else {
+                    String::new()
+                },
                 r.status.replace('"', "'"),
                 r.seconds,
                 r.steps,
@@ -462,13 +498,31 @@ fn svg(results: &[SceneResult]) -> String {
             .collect();
         let xs: Vec<f64> = r.runs.iter().map(|run| run.seconds.max(1e-3)).collect();
         let lx0 = xs.iter().copied().fold(f64::INFINITY, f64::min).log10().floor();
-        let lx1 = xs.iter().copied().fold(0.0, f64::max).log10().ceil().max(lx0 + 1.0);
+        let lx1 = xs
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
+            .log10()
+            .ceil()
+            .max(lx0 + 1.0);
         let ys: Vec<f64> = pts.iter().flat_map(|q| [q.1, q.2]).collect();
         let ly0 = ys.iter().copied().fold(1e-3, f64::min).log10().floor();
-        let ly1 = ys.iter().copied().fold(1e-3, f64::max).log10().ceil().max(ly0 + 1.0) + 0.5;
+        let ly1 = ys
+            .iter()
+            .copied()
+            .fold(1e-3, f64::max)
+            .log10()
+            .ceil()
+            .max(ly0 + 1.0)
+            + 0.5;
         let px = |x: f64| ox + left + (x.log10() - lx0) / (lx1 - lx0) * (pw - left - right);
         let py = |y: f64| h - bottom - (y.log10() - ly0) / (ly1 - ly0) * (h - bottom - top);
-        let title = format!("{} ({} spheres, {:.0} s of sintering)", r.name.replace('_', " "), r.count, r.real_seconds);
+        let title = format!(
+            "{} ({} spheres, {:.0} s of sintering)",
+            r.name.replace('_', " "),
+            r.count,
+            r.real_seconds
+        );
         let _ = writeln!(
             s,
             "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{title}</text>\n\
@@ -524,14 +578,32 @@ fn svg(results: &[SceneResult]) -> String {
             (top + h - bottom) / 2.0
         );
         // The quasi-static line.
-        let mut qs: Vec<&(f64, f64, f64, &Run)> = pts.iter().filter(|q| q.3.solver == "quasi-static").collect();
+        let mut qs: Vec<&(f64, f64, f64, &Run)> =
+            pts.iter().filter(|q| q.3.solver == "quasi-static").collect();
         qs.sort_by(|a, b| a.0.total_cmp(&b.0));
         if qs.len() > 1 {
-            let d: Vec<String> = qs.iter().map(|q| format!("{:.1},{:.1}", px(q.0), py(q.1))).collect();
-            let _ = writeln!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"black\"/>", d.join(" "));
+            let d: Vec<String> = qs
+                .iter()
+                .map(|q| format!("{:.1},{:.1}", px(q.0), py(q.1)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"black\"/>",
+                d.join(" ")
+            );
         }
-        let scales = distinct(r.runs.iter().filter(|r| r.solver == "dynamic").map(|r| r.time_scale));
-        let masses = distinct(r.runs.iter().filter(|r| r.solver == "dynamic").map(|r| r.mass_scaling));
+        let scales = distinct(
+            r.runs
+                .iter()
+                .filter(|r| r.solver == "dynamic")
+                .map(|r| r.time_scale),
+        );
+        let masses = distinct(
+            r.runs
+                .iter()
+                .filter(|r| r.solver == "dynamic")
+                .map(|r| r.mass_scaling),
+        );
         for &(x, max, end, run) in &pts {
             let (cx, cy, ce) = (px(x), py(max), py(end));
             if run.solver == "quasi-static" {
@@ -572,15 +644,34 @@ fn svg(results: &[SceneResult]) -> String {
     }
     // The legend: (mark kind, colour or radius, text).
     let lx = w - legend + 10.0;
-    let mut entries: Vec<(u8, String, String)> = vec![(0, String::new(), "dynamic, colour: time scale".into())];
+    let mut entries: Vec<(u8, String, String)> =
+        vec![(0, String::new(), "dynamic, colour: time scale".into())];
     if let Some(r) = results.first() {
-        let scales = distinct(r.runs.iter().filter(|r| r.solver == "dynamic").map(|r| r.time_scale));
-        let s0 = r.runs.iter().find(|r| r.solver == "quasi-static").map_or(1.0, |r| r.time_scale);
+        let scales = distinct(
+            r.runs
+                .iter()
+                .filter(|r| r.solver == "dynamic")
+                .map(|r| r.time_scale),
+        );
+        let s0 = r
+            .runs
+            .iter()
+            .find(|r| r.solver == "quasi-static")
+            .map_or(1.0, |r| r.time_scale);
         for (k, v) in scales.iter().enumerate() {
-            entries.push((1, COLORS[k % COLORS.len()].into(), format!("{} x the scene's", v / s0)));
+            entries.push((
+                1,
+                COLORS[k % COLORS.len()].into(),
+                format!("{} x the scene's", v / s0),
+            ));
         }
         entries.push((0, String::new(), "size: mass scaling".into()));
-        let masses = distinct(r.runs.iter().filter(|r| r.solver == "dynamic").map(|r| r.mass_scaling));
+        let masses = distinct(
+            r.runs
+                .iter()
+                .filter(|r| r.solver == "dynamic")
+                .map(|r| r.mass_scaling),
+        );
         for (k, m) in masses.iter().enumerate() {
             entries.push((2, format!("{}", 3.0 + 1.5 * k as f64), format!("{m:e}")));
         }
@@ -598,11 +689,23 @@ fn svg(results: &[SceneResult]) -> String {
         let y = top + 17.0 * k as f64;
         let mark = match kind {
             1 => format!("<circle cx=\"{}\" cy=\"{y}\" r=\"4\" fill=\"{arg}\"/>", lx + 5.0),
-            2 => format!("<circle cx=\"{}\" cy=\"{y}\" r=\"{arg}\" fill=\"#777777\"/>", lx + 5.0),
-            3 => format!("<path d=\"M{} {} l5 5 l-5 5 l-5 -5 z\" fill=\"black\"/>", lx + 5.0, y - 5.0),
+            2 => format!(
+                "<circle cx=\"{}\" cy=\"{y}\" r=\"{arg}\" fill=\"#777777\"/>",
+                lx + 5.0
+            ),
+            3 => format!(
+                "<path d=\"M{} {} l5 5 l-5 5 l-5 -5 z\" fill=\"black\"/>",
+                lx + 5.0,
+                y - 5.0
+            ),
             _ => String::new(),
         };
-        let _ = writeln!(s, "{mark}<text x=\"{}\" y=\"{}\">{text}</text>", lx + 16.0, y + 4.0);
+        let _ = writeln!(
+            s,
+            "{mark}<text x=\"{}\" y=\"{}\">{text}</text>",
+            lx + 16.0,
+            y + 4.0
+        );
     }
     s.push_str("</svg>\n");
     s

@@ -9,8 +9,8 @@ use sinterdem::material::{Damping, Stiffness};
 use sinterdem::neighbour::Domain;
 use sinterdem::schedule::Schedule;
 use sinterdem::solver::output::{
-    Frame, SERIES, SeriesRecord, SeriesWriter, WALL_SERIES, WallRecord, column_unit, columns, write_vtu,
-    write_vtu_frame,
+    Frame, NETWORK_SERIES, NetworkRecord, SERIES, SeriesRecord, SeriesWriter, WALL_SERIES, WallRecord,
+    column_unit, columns, network_columns, write_vtu, write_vtu_frame,
 };
 use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep, Wall, WallMotion};
 use sinterdem::{KelvinVoigt, KelvinVoigtParams};
@@ -259,4 +259,94 @@ fn the_documented_columns_are_the_table() {
         )
         .collect();
     assert_eq!(rows, table);
+}
+
+/// The quasi-static columns' table of `docs/scenes.md` (the second table of "The series
+/// columns") lists the same columns with the same units, in order, as [`NETWORK_SERIES`].
+#[test]
+fn the_documented_quasi_static_columns_are_the_table() {
+    let doc = include_str!("../docs/scenes.md");
+    let section = doc
+        .split("## The series columns")
+        .nth(1)
+        .expect("docs/scenes.md has a section 'The series columns'");
+    let after_first = section
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .skip_while(|l| l.starts_with('|'))
+        .collect::<Vec<_>>();
+    let rows: Vec<(String, String)> = after_first
+        .into_iter()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .skip(2)
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            (cells[1].trim_matches('`').to_owned(), cells[2].to_owned())
+        })
+        .collect();
+    let table: Vec<(String, String)> = NETWORK_SERIES
+        .iter()
+        .map(|c| (c.name.to_owned(), c.unit.to_owned()))
+        .collect();
+    assert_eq!(rows, table);
+}
+
+/// A series with the quasi-static columns: the dynamic columns exactly as in a dynamic series
+/// (the golden rows), then `residual,newton_iterations,linear_iterations`; a dynamic row
+/// leaves those cells empty; a plain series refuses a quasi-static row.
+#[test]
+fn the_quasi_static_columns_follow_the_dynamic_ones_unchanged() {
+    let walls = ["punch", "die"];
+    let mut w = SeriesWriter::with_network_columns(Vec::new(), &walls).unwrap();
+    assert!(w.has_network_columns());
+    let steps = [
+        NetworkRecord {
+            residual: 1.234_56e-11,
+            newton_iterations: 14,
+            linear_iterations: 61,
+        },
+        NetworkRecord::default(),
+    ];
+    w.write_network(&record(1.0), &steps[0]).unwrap();
+    w.write(&record(3.0)).unwrap();
+    w.write_network(&record(0.1), &steps[1]).unwrap();
+    let csv = String::from_utf8(w.into_inner()).unwrap();
+    let golden = include_str!("golden/series_records.csv");
+    let tails = [",1.235e-11,14,61", ",,,", ",0.000e0,0,0"];
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        format!(
+            "{},residual,newton_iterations,linear_iterations",
+            golden.lines().next().unwrap()
+        )
+    );
+    for ((got, want), tail) in lines.zip(golden.lines().skip(1)).zip(tails) {
+        assert_eq!(got, format!("{want}{tail}"));
+    }
+    assert_eq!(
+        network_columns(&walls),
+        [
+            columns(&walls),
+            vec![
+                "residual".into(),
+                "newton_iterations".into(),
+                "linear_iterations".into()
+            ]
+        ]
+        .concat()
+    );
+    for c in &NETWORK_SERIES {
+        assert_eq!(column_unit(c.name, &walls), Some(""));
+    }
+    assert_eq!(steps[0].value("newton_iterations"), Some(14.0));
+    assert_eq!(steps[0].value("linear_iterations"), Some(61.0));
+    assert_eq!(steps[0].value("residual"), Some(1.234_56e-11));
+    assert_eq!(steps[0].value("time"), None);
+    assert_eq!(record(1.0).value("residual", &["punch".into()]), None);
+    let mut plain = SeriesWriter::with_wall_names(Vec::new(), &walls).unwrap();
+    let err = plain.write_network(&record(1.0), &steps[0]).unwrap_err();
+    assert_eq!(err.kind(), std::io::ErrorKind::InvalidInput);
+    assert!(err.to_string().contains("with_network_columns"), "{err}");
 }

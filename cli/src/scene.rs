@@ -29,7 +29,7 @@ use files::{Lock, write_atomic};
 use sinterdem::ContactModel;
 use sinterdem::neighbour::Domain;
 use sinterdem::solver::Solver;
-use sinterdem::solver::output::{SeriesRecord, SeriesWriter, write_pvd, write_vtu};
+use sinterdem::solver::output::{NetworkRecord, SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
 use sinterdem::solver::{Particles, Wall};
 use sinterdem::spec::{LawVisitor, Model, PackingSource, Scene, SceneSpec, WallLaw};
@@ -115,6 +115,9 @@ struct Outputs<'a> {
     identity: &'a Identity,
     series: SeriesWriter<BufWriter<File>>,
     progress: Progress,
+    /// The quasi-static figures of each row of `progress.records` (`None`: a dynamic row),
+    /// for the chart; empty in a dynamic run.
+    network: Vec<Option<NetworkRecord>>,
 }
 
 impl Outputs<'_> {
@@ -130,10 +133,24 @@ impl Outputs<'_> {
 
     /// Appends the row `r`, flushed whole to the file.
     fn record_row(&mut self, r: SeriesRecord) -> anyhow::Result<()> {
+        self.record_step(r, None)
+    }
+
+    /// Appends the row `r` with the quasi-static figures `step` (for a row of the dynamic
+    /// solver `None`: in a quasi-static series its quasi-static cells stay empty), flushed
+    /// whole to the file.
+    fn record_step(&mut self, r: SeriesRecord, step: Option<NetworkRecord>) -> anyhow::Result<()> {
         let io = self.io();
-        self.series.write(&r).map_err(&io)?;
+        match &step {
+            Some(n) => self.series.write_network(&r, n),
+            None => self.series.write(&r),
+        }
+        .map_err(&io)?;
         self.series.flush().map_err(&io)?;
         self.progress.records.push(r);
+        if self.series.has_network_columns() {
+            self.network.push(step);
+        }
         Ok(())
     }
 
@@ -221,11 +238,17 @@ fn new_outputs<'a>(ctx: &Run<'a>) -> anyhow::Result<Outputs<'a>> {
     let scene = ctx.scene;
     let path = ctx.dir.join(files::SERIES);
     let file = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-    let series = SeriesWriter::with_wall_names(BufWriter::new(file), &scene.wall_names())?;
+    let series = match scene.model {
+        Model::QuasiStatic(_) => {
+            SeriesWriter::with_network_columns(BufWriter::new(file), &scene.wall_names())?
+        }
+        _ => SeriesWriter::with_wall_names(BufWriter::new(file), &scene.wall_names())?,
+    };
     Ok(Outputs {
         dir: ctx.dir,
         identity: ctx.identity,
         series,
+        network: Vec::new(),
         progress: Progress {
             series_bytes: 0,
             records: Vec::new(),
@@ -260,6 +283,7 @@ fn resume<'a, L: ContactModel, W: ContactModel>(
         identity: ctx.identity,
         series,
         progress,
+        network: Vec::new(),
     };
     Ok((solver, out))
 }
@@ -280,7 +304,7 @@ fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> 
     let wall_seconds = started.elapsed().as_secs_f64();
     meter.done();
     if !matches!(stop, Stop::Interrupted(_)) {
-        finish_outputs(ctx.scene, &mut out, SeriesRecord::of(&solver), || {
+        finish_outputs(ctx.scene, &mut out, (SeriesRecord::of(&solver), None), || {
             let mut bytes = Vec::new();
             write_vtu(&mut bytes, &solver).map(|()| bytes)
         })?;
@@ -305,19 +329,20 @@ fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> 
 fn finish_outputs(
     scene: &Scene,
     out: &mut Outputs<'_>,
-    last: SeriesRecord,
+    last: (SeriesRecord, Option<NetworkRecord>),
     vtu: impl FnOnce() -> std::io::Result<Vec<u8>>,
 ) -> anyhow::Result<()> {
+    let (last, step_figures) = last;
     let (time, step) = (last.time, last.step);
     if out.progress.records.last().is_none_or(|r| r.step != step) {
-        out.record_row(last)?;
+        out.record_step(last, step_figures)?;
     }
     let last_snapshot = out.progress.snapshots.last();
     if scene.snapshot_interval > 0.0 && last_snapshot.is_none_or(|s| s.0 != time) {
         let bytes = vtu().map_err(out.io())?;
         out.snapshot_bytes(time, &bytes)?;
     }
-    write_chart(scene, &out.progress.records, out.dir)
+    write_chart(scene, &out.progress.records, &out.network, out.dir)
 }
 
 /// Moves the next series, snapshot or checkpoint time `next` past `t` by `interval`s.
@@ -415,18 +440,29 @@ fn axis(column: &str) -> (String, f64) {
     (label, scale)
 }
 
-fn write_chart(scene: &Scene, records: &[SeriesRecord], dir: &Path) -> anyhow::Result<()> {
+/// The chart of the rows `records`; `network` holds the quasi-static figures of each row
+/// (empty in a dynamic run), for a chart of the quasi-static columns.
+fn write_chart(
+    scene: &Scene,
+    records: &[SeriesRecord],
+    network: &[Option<NetworkRecord>],
+    dir: &Path,
+) -> anyhow::Result<()> {
     let names = scene.wall_names();
     let c = &scene.chart;
     let (x_label, x_scale) = axis(&c.x);
+    let value = |k: usize, column: &str| {
+        let r = &records[k];
+        r.value(column, &names)
+            .or_else(|| network.get(k).copied().flatten()?.value(column))
+    };
     let series =
         c.y.iter()
             .enumerate()
             .map(|(k, y)| {
                 let (_, y_scale) = axis(y);
-                let points = records
-                    .iter()
-                    .filter_map(|r| Some((r.value(&c.x, &names)? * x_scale, r.value(y, &names)? * y_scale)))
+                let points = (0..records.len())
+                    .filter_map(|r| Some((value(r, &c.x)? * x_scale, value(r, y)? * y_scale)))
                     .collect();
                 chart::Series::new(
                     y.replace('_', " "),

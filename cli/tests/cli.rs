@@ -199,7 +199,16 @@ fn tiny_scene_runs_and_writes_its_series() {
     let out = run(&["scene", path(&scene)]);
     assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
     let series = std::fs::read_to_string(dir.join("tiny/series.csv")).expect("series.csv");
-    assert!(series.starts_with("time,"), "{series}");
+    // A dynamic scene's series has the dynamic solver's columns only, as before the
+    // quasi-static columns were added.
+    assert_eq!(
+        series.lines().next(),
+        Some(
+            "time,step,dt,kinetic_energy,elastic_energy,potential_energy,dissipated_energy,wall_work,\
+             coordination,relative_density,mean_neck_radius,mean_overlap,temperature,mean_stress"
+        ),
+        "{series}"
+    );
     // The header, the row at t = 0 and one per 5e-7 s.
     assert_eq!(series.lines().count(), 1 + 5, "{series}");
     assert!(dir.join("tiny/chart.svg").is_file());
@@ -352,9 +361,13 @@ fn a_quasi_static_scene_runs_from_a_data_file_and_writes_the_dynamic_outputs() {
     );
     let series = std::fs::read_to_string(dir.join("two/series.csv")).expect("series.csv");
     let mut lines = series.lines();
-    // The dynamic solver's columns.
+    // The dynamic solver's columns, then the quasi-static solver's.
     let header = lines.next().unwrap();
     assert!(header.starts_with("time,step,dt,kinetic_energy,"), "{header}");
+    assert!(
+        header.ends_with(",mean_stress,residual,newton_iterations,linear_iterations"),
+        "{header}"
+    );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
@@ -372,6 +385,22 @@ fn a_quasi_static_scene_runs_from_a_data_file_and_writes_the_dynamic_outputs() {
         rows[0][neck]
     );
     assert!(rows.windows(2).all(|w| w[1][neck] > w[0][neck]), "{series}");
+    // The quasi-static columns: nothing before the first step; after it, the last step's
+    // force-balance residual (finite, at most the Newton tolerance 1e-10 or the positions'
+    // round-off, 1e-8 here) and its Newton and linear iterations (at least one each for the
+    // three solves of a doubled step).
+    let column = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let (res, newton, linear) = (
+        column("residual"),
+        column("newton_iterations"),
+        column("linear_iterations"),
+    );
+    assert_eq!((rows[0][res], rows[0][newton], rows[0][linear]), (0.0, 0.0, 0.0));
+    for r in &rows[1..] {
+        assert!(r[res].is_finite() && (0.0..=1e-8).contains(&r[res]), "{series}");
+        assert!(r[newton] >= 3.0 && r[newton].fract() == 0.0, "{series}");
+        assert!(r[linear] >= r[newton], "{series}");
+    }
     for file in [
         "two/chart.svg",
         "two/snapshots.pvd",
@@ -388,6 +417,54 @@ fn a_quasi_static_scene_runs_from_a_data_file_and_writes_the_dynamic_outputs() {
         &text(&out.stderr),
         &[path(&scene), "--resume", "quasi-static", "no checkpoint"],
     );
+}
+
+#[test]
+fn a_quasi_static_blend_scene_leaves_the_quasi_static_cells_of_its_dynamic_rows_empty() {
+    let dir = scratch("quasi-static-blend");
+    std::fs::write(dir.join("two.data"), TWO_SPHERES).unwrap();
+    let scene = dir.join("two.toml");
+    // Compaction and the blend dynamically to 2e-3 s, the quasi-static solver from there.
+    let file = quasi_static_scene(&dir, "mass_scaling = 1e4\n")
+        .replace(
+            "kind = \"sintering\"",
+            "kind = \"blend\"\n[law.kelvin_voigt]\nstiffness = 1e5\ndamping_ratio = 0.7",
+        )
+        .replace(
+            "[process]",
+            "[law.blend]\nramp = \"time\"\nstart = 1e-3\nwidth = 1e-3\n[process]",
+        );
+    std::fs::write(&scene, file).unwrap();
+    let out = run(&["scene", path(&scene)]);
+    assert!(out.status.success(), "{:?}\n{}", out.status, text(&out.stderr));
+    assert_contains(&text(&out.stdout), &["quasi-static from t = 2.0000e-3 s"]);
+    let series = std::fs::read_to_string(dir.join("two/series.csv")).expect("series.csv");
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[header.len() - 3..],
+        ["residual", "newton_iterations", "linear_iterations"]
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()), "{series}");
+    // Rows at 0, 1e-3 and 2e-3 s (the hand-over) of the dynamic solver: the quasi-static
+    // cells empty; rows at 3e-3 and 4e-3 s of the quasi-static solver: its figures (the
+    // Kelvin-Voigt compaction pushes the unloaded spheres apart, so it has no contact left
+    // to balance: residual and iterations 0; the sintering scene above has them non-zero).
+    let time = |r: &Vec<&str>| r[0].parse::<f64>().unwrap();
+    for r in &rows {
+        let tail = &r[r.len() - 3..];
+        if time(r) <= 2e-3 * (1.0 + 1e-12) {
+            assert_eq!(tail, ["", "", ""], "{series}");
+        } else {
+            let v: Vec<f64> = tail.iter().map(|c| c.parse().unwrap()).collect();
+            assert!(
+                v.iter().all(|x| x.is_finite() && *x >= 0.0) && v[0] <= 1e-8,
+                "{series}"
+            );
+        }
+    }
+    assert!(rows.iter().filter(|r| time(r) > 2.5e-3).count() >= 2, "{series}");
 }
 
 #[test]

@@ -141,13 +141,53 @@ impl SeriesRecord {
     }
 
     /// The value of the CSV column `name` (see [`columns`]); wall columns are
-    /// `<wall name>_<suffix>` ([`WALL_SERIES`]) with the names the writer was given.
+    /// `<wall name>_<suffix>` ([`WALL_SERIES`]) with the names the writer was given. `None`
+    /// for the quasi-static columns, which a [`NetworkRecord`] holds.
     #[must_use]
     pub fn value(&self, name: &str, wall_names: &[String]) -> Option<f64> {
         match find(name, wall_names)? {
             Found::Series(c) => Some((c.get)(self)),
             Found::Wall(k, c) => self.walls.get(k).map(c.get),
+            // Not a column of this record: see [`NetworkRecord::value`].
+            Found::Network(_) => None,
         }
+    }
+}
+
+/// The quasi-static solver's figures of its last accepted step: the entry of a series row
+/// in the [`NETWORK_SERIES`] columns, which only a series of the quasi-static solver has
+/// ([`SeriesWriter::with_network_columns`]). Taken from the solver's
+/// [`StepReport`](crate::network::StepReport); all 0 before its first step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct NetworkRecord {
+    /// Largest out-of-balance force on a particle or servo wall at the end of the step, over
+    /// the largest contact force (dimensionless).
+    pub residual: f64,
+    /// Newton iterations of the step (its three solves: the full step and two half steps).
+    pub newton_iterations: u32,
+    /// Conjugate-gradient iterations of the step, summed over its Newton iterations.
+    pub linear_iterations: u64,
+}
+
+impl NetworkRecord {
+    /// The figures of the step `report` describes (`NetworkSolver::report`).
+    #[must_use]
+    pub fn of(report: &crate::network::StepReport) -> Self {
+        Self {
+            residual: report.residual,
+            newton_iterations: report.newton_iterations,
+            linear_iterations: report.linear_iterations,
+        }
+    }
+
+    /// The value of the quasi-static column `name` ([`NETWORK_SERIES`]).
+    #[must_use]
+    pub fn value(&self, name: &str) -> Option<f64> {
+        NETWORK_SERIES
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| (c.get)(self))
     }
 }
 
@@ -167,14 +207,15 @@ impl Format {
         let _ = match self {
             Self::Scientific(p) => write!(out, "{v:.p$e}"),
             Self::Fixed(p) => write!(out, "{v:.p$}"),
-            // The only integer column is the step count, exact in an f64 below 2^53.
+            // The integer columns are counts (steps, iterations), exact in an f64 below 2^53.
             Self::Integer => write!(out, "{}", v as u64),
         };
     }
 }
 
 /// One column of the series: its CSV name, SI unit, meaning, CSV number format and how it is
-/// read off a `R` ([`SeriesRecord`] for [`SERIES`], [`WallRecord`] for [`WALL_SERIES`]).
+/// read off a `R` ([`SeriesRecord`] for [`SERIES`], [`WallRecord`] for [`WALL_SERIES`],
+/// [`NetworkRecord`] for [`NETWORK_SERIES`]).
 ///
 /// The tables are the one place a column is declared: the CSV header ([`columns`]), the rows
 /// ([`SeriesWriter`]), [`SeriesRecord::value`] and the axis units ([`column_unit`]) all come
@@ -319,16 +360,49 @@ pub const WALL_SERIES: [Column<WallRecord>; 3] = [
     },
 ];
 
+/// The quasi-static solver's columns, after the wall columns, in CSV order: only in a series
+/// written with [`SeriesWriter::with_network_columns`] (a scene under `[numerics] model =
+/// "quasi-static"`), so a dynamic series keeps exactly its [`SERIES`] and [`WALL_SERIES`]
+/// columns. A row of the dynamic solver in such a series (a blend scene before the hand-over)
+/// leaves these cells empty.
+pub const NETWORK_SERIES: [Column<NetworkRecord>; 3] = [
+    Column {
+        name: "residual",
+        unit: "",
+        description: "largest out-of-balance force of the last step over the largest contact force",
+        format: Format::Scientific(3),
+        get: |n| n.residual,
+    },
+    Column {
+        name: "newton_iterations",
+        unit: "",
+        description: "Newton iterations of the last step (its full step and two half steps)",
+        format: Format::Integer,
+        get: |n| f64::from(n.newton_iterations),
+    },
+    Column {
+        name: "linear_iterations",
+        unit: "",
+        description: "conjugate-gradient iterations of the last step, over its Newton iterations",
+        format: Format::Integer,
+        get: |n| n.linear_iterations as f64,
+    },
+];
+
 /// A column found by name: a series column, or wall `k`'s column.
 enum Found {
     Series(&'static Column<SeriesRecord>),
     Wall(usize, &'static Column<WallRecord>),
+    Network(&'static Column<NetworkRecord>),
 }
 
 /// The column `name` of a series with walls named `wall_names`.
 fn find<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<Found> {
     if let Some(c) = SERIES.iter().find(|c| c.name == name) {
         return Some(Found::Series(c));
+    }
+    if let Some(c) = NETWORK_SERIES.iter().find(|c| c.name == name) {
+        return Some(Found::Network(c));
     }
     wall_names.iter().enumerate().find_map(|(k, w)| {
         let suffix = name.strip_prefix(w.as_ref())?.strip_prefix('_')?;
@@ -352,6 +426,7 @@ pub fn column_unit<S: AsRef<str>>(name: &str, wall_names: &[S]) -> Option<&'stat
     match find(name, wall_names)? {
         Found::Series(c) => Some(c.unit),
         Found::Wall(_, c) => Some(c.unit),
+        Found::Network(c) => Some(c.unit),
     }
 }
 
@@ -374,7 +449,9 @@ fn mean_overlap<L: ContactModel, M: ContactModel>(solver: &Solver<L, M>) -> f64 
 
 /// A CSV time series of a run: a header, then one row per [`record`](Self::record).
 ///
-/// Columns: [`SERIES`], then [`WALL_SERIES`] for each wall, named `<wall name>_force` etc.
+/// Columns: [`SERIES`], then [`WALL_SERIES`] for each wall, named `<wall name>_force` etc.,
+/// then, in a series of the quasi-static solver
+/// ([`with_network_columns`](Self::with_network_columns)), [`NETWORK_SERIES`].
 /// Walls are named `wall0`, `wall1`, ... unless [`with_wall_names`](Self::with_wall_names)
 /// names them. The ratio `kinetic_energy / elastic_energy` is the quasi-static monitor of a
 /// mass-scaled run.
@@ -382,6 +459,8 @@ fn mean_overlap<L: ContactModel, M: ContactModel>(solver: &Solver<L, M>) -> f64 
 pub struct SeriesWriter<W: Write> {
     out: W,
     wall_names: Vec<String>,
+    /// Whether the rows end with the [`NETWORK_SERIES`] columns.
+    network: bool,
     rows: usize,
     line: String,
 }
@@ -408,6 +487,39 @@ impl<W: Write> SeriesWriter<W> {
         Ok(writer)
     }
 
+    /// A writer for walls named `wall_names` whose rows end with the quasi-static solver's
+    /// [`NETWORK_SERIES`] columns; writes the header. Rows come from
+    /// [`write_network`](Self::write_network); a row of [`write`](Self::write) (the dynamic
+    /// solver's, before a hand-over) leaves those cells empty.
+    ///
+    /// ```
+    /// use sinterdem::solver::output::{NetworkRecord, SeriesWriter};
+    /// # use sinterdem::solver::output::SeriesRecord;
+    /// # let row = SeriesRecord { time: 1.0, step: 3, dt: 0.5, kinetic_energy: 0.0,
+    /// #     elastic_energy: 1e-12, potential_energy: 0.0, dissipated_energy: 0.0, wall_work: 0.0,
+    /// #     coordination: 2.0, relative_density: 0.6, mean_neck_radius: 1e-6, mean_overlap: 1e-8,
+    /// #     temperature: 1673.0, mean_stress: 1e5, walls: Vec::new() };
+    /// let mut series = SeriesWriter::with_network_columns(Vec::new(), &[] as &[&str])?;
+    /// let step = NetworkRecord { residual: 2.5e-11, newton_iterations: 12, linear_iterations: 40 };
+    /// series.write_network(&row, &step)?;
+    /// series.write(&row)?; // a dynamic row: the quasi-static cells empty
+    /// let csv = String::from_utf8(series.into_inner()).unwrap();
+    /// let lines: Vec<&str> = csv.lines().collect();
+    /// assert!(lines[0].ends_with(",mean_stress,residual,newton_iterations,linear_iterations"));
+    /// assert!(lines[1].ends_with(",2.500e-11,12,40"));
+    /// assert!(lines[2].ends_with(",,,"));
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`with_wall_names`](Self::with_wall_names).
+    pub fn with_network_columns<S: AsRef<str>>(out: W, wall_names: &[S]) -> io::Result<Self> {
+        let mut writer = Self::resume(out, wall_names, 0)?;
+        writer.network = true;
+        writeln!(writer.out, "{}", writer.columns().join(","))?;
+        Ok(writer)
+    }
+
     /// A writer that goes on with a series whose header and first `rows` rows `out` already
     /// holds (a run restarted from a checkpoint, its file cut back to that row): writes no
     /// header.
@@ -428,6 +540,7 @@ impl<W: Write> SeriesWriter<W> {
         Ok(Self {
             out,
             wall_names,
+            network: false,
             rows,
             line: String::new(),
         })
@@ -436,7 +549,17 @@ impl<W: Write> SeriesWriter<W> {
     /// The column names, in order.
     #[must_use]
     pub fn columns(&self) -> Vec<String> {
-        columns(&self.wall_names)
+        if self.network {
+            network_columns(&self.wall_names)
+        } else {
+            columns(&self.wall_names)
+        }
+    }
+
+    /// Whether the rows end with the [`NETWORK_SERIES`] columns.
+    #[must_use]
+    pub fn has_network_columns(&self) -> bool {
+        self.network
     }
 
     /// The wall names.
@@ -454,11 +577,31 @@ impl<W: Write> SeriesWriter<W> {
         self.write(&SeriesRecord::of(solver))
     }
 
-    /// Appends `record` as a row.
+    /// Appends `record` as a row (with the [`NETWORK_SERIES`] cells empty in a series that
+    /// has them).
     ///
     /// # Errors
     /// As [`record`](Self::record).
     pub fn write(&mut self, r: &SeriesRecord) -> io::Result<()> {
+        self.write_row(r, None)
+    }
+
+    /// Appends `record` with the quasi-static solver's figures `step` as a row.
+    ///
+    /// # Errors
+    /// As [`record`](Self::record); [`io::ErrorKind::InvalidInput`] when the series has no
+    /// [`NETWORK_SERIES`] columns ([`with_network_columns`](Self::with_network_columns)).
+    pub fn write_network(&mut self, r: &SeriesRecord, step: &NetworkRecord) -> io::Result<()> {
+        if !self.network {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "a quasi-static row for a series without the quasi-static columns: expected a writer from with_network_columns",
+            ));
+        }
+        self.write_row(r, Some(step))
+    }
+
+    fn write_row(&mut self, r: &SeriesRecord, step: Option<&NetworkRecord>) -> io::Result<()> {
         if r.walls.len() != self.wall_names.len() {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
@@ -481,6 +624,14 @@ impl<W: Write> SeriesWriter<W> {
             for c in &WALL_SERIES {
                 l.push(',');
                 c.format.write(l, (c.get)(w));
+            }
+        }
+        if self.network {
+            for c in &NETWORK_SERIES {
+                l.push(',');
+                if let Some(n) = step {
+                    c.format.write(l, (c.get)(n));
+                }
             }
         }
         l.push('\n');
@@ -524,6 +675,15 @@ pub fn columns<S: AsRef<str>>(wall_names: &[S]) -> Vec<String> {
             c.push(format!("{}_{}", w.as_ref(), q.name));
         }
     }
+    c
+}
+
+/// The CSV columns of a series of the quasi-static solver with walls named `wall_names`:
+/// [`columns`], then the [`NETWORK_SERIES`] names.
+#[must_use]
+pub fn network_columns<S: AsRef<str>>(wall_names: &[S]) -> Vec<String> {
+    let mut c = columns(wall_names);
+    c.extend(NETWORK_SERIES.iter().map(|c| c.name.to_owned()));
     c
 }
 

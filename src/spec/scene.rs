@@ -254,10 +254,15 @@ impl Scene {
         self.walls.iter().map(|(f, _)| f.name().to_owned()).collect()
     }
 
-    /// The CSV columns of this scene's series.
+    /// The CSV columns of this scene's series: those of the dynamic solver, then under
+    /// `model = "quasi-static"` the quasi-static solver's
+    /// ([`NETWORK_SERIES`](crate::solver::output::NETWORK_SERIES)).
     #[must_use]
     pub fn columns(&self) -> Vec<String> {
-        crate::solver::output::columns(&self.wall_names())
+        match self.model {
+            Model::QuasiStatic(_) => crate::solver::output::network_columns(&self.wall_names()),
+            _ => crate::solver::output::columns(&self.wall_names()),
+        }
     }
 
     /// The output directory of the scene: `<directory>/<name>`.

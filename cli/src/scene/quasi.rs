@@ -1,7 +1,9 @@
 //! The run of a scene under `[numerics] model = "quasi-static"`: the quasi-static packing
 //! solver from the start, or for a blend law the dynamic solver to the end of its ramp and the
 //! quasi-static solver from there (`NetworkSolver::from_dynamic`). The outputs are those of a
-//! dynamic run; the series rows fall exactly on the output times. The quasi-static solver
+//! dynamic run, and the series ends with the quasi-static columns (`NETWORK_SERIES`: the
+//! residual and iterations of the step before each row; empty in the rows of the dynamic
+//! solver before a hand-over); the series rows fall exactly on the output times. The quasi-static solver
 //! writes no checkpoint: such a run cannot be resumed, and SIGINT/SIGTERM stop it after the
 //! step under way, with the outputs written so far and a last row of that moment.
 
@@ -12,7 +14,7 @@ use super::{
 use anyhow::anyhow;
 use sinterdem::ContactModel;
 use sinterdem::network::NetworkSolver;
-use sinterdem::solver::output::write_vtu_frame;
+use sinterdem::solver::output::{NetworkRecord, write_vtu_frame};
 use sinterdem::spec::QuasiStatic;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -67,7 +69,7 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
                 finish_outputs(
                     scene,
                     &mut out,
-                    sinterdem::solver::output::SeriesRecord::of(&solver),
+                    (sinterdem::solver::output::SeriesRecord::of(&solver), None),
                     || {
                         let mut bytes = Vec::new();
                         sinterdem::solver::output::write_vtu(&mut bytes, &solver).map(|()| bytes)
@@ -90,7 +92,7 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
         let (particles, domain, walls) = initial_state(ctx)?;
         let net = NetworkSolver::new(law, wall_law, particles, domain, walls, q.params.clone())?;
         let mut out = new_outputs(ctx)?;
-        out.record_row(net.series_record())?;
+        out.record_step(net.series_record(), Some(NetworkRecord::of(net.report())))?;
         if scene.snapshot_interval > 0.0 {
             out.snapshot_bytes(net.time(), &vtu(&net).map_err(out.io())?)?;
         }
@@ -114,7 +116,7 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
         }
         let t = net.time();
         if t >= out.progress.next_series * (1.0 - 1e-12) {
-            out.record_row(net.series_record())?;
+            out.record_step(net.series_record(), Some(NetworkRecord::of(net.report())))?;
             advance_past(&mut out.progress.next_series, t, scene.series_interval);
         }
         if scene.snapshot_interval > 0.0 && t >= out.progress.next_snapshot * (1.0 - 1e-12) {
@@ -132,7 +134,12 @@ pub(super) fn run<L: ContactModel, W: ContactModel>(
     meter.done();
     totals.steps = net.steps() - first_step;
     // An interrupted quasi-static run has no checkpoint: its outputs are finished as they are.
-    finish_outputs(scene, &mut out, net.series_record(), || vtu(&net))?;
+    finish_outputs(
+        scene,
+        &mut out,
+        (net.series_record(), Some(NetworkRecord::of(net.report()))),
+        || vtu(&net),
+    )?;
     Ok(Summary {
         steps: net.steps(),
         wall_seconds,
