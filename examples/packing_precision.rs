@@ -61,6 +61,10 @@ struct Options {
     reference: f64,
     points: usize,
     stage: f64,
+    /// Which solver's runs to make (`None`: both); the other's come from `reuse`.
+    only: Option<String>,
+    /// An earlier `packing_precision.csv` to take the other solver's runs from.
+    reuse: Option<PathBuf>,
 }
 
 fn list(v: &str, name: &str) -> Result<Vec<f64>, Error> {
@@ -86,6 +90,8 @@ fn options() -> Result<Options, Error> {
         reference: 1e-5,
         points: 30,
         stage: 1.0,
+        only: None,
+        reuse: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -119,10 +125,69 @@ fn options() -> Result<Options, Error> {
                     return Err(format!("--stage {v}: expected a value in (0, 1]").into());
                 }
             }
+            "only" => {
+                if v != "dynamic" && v != "quasi-static" {
+                    return Err(format!("--only {v:?}: expected \"dynamic\" or \"quasi-static\"").into());
+                }
+                o.only = Some(v);
+            }
+            "reuse" => o.reuse = Some(PathBuf::from(v)),
             _ => return Err(format!("unknown option --{name}").into()),
         }
     }
+    if o.only.is_some() != o.reuse.is_some() {
+        return Err("--only and --reuse go together: the runs not made come from the earlier file".into());
+    }
     Ok(o)
+}
+
+/// The fields of a CSV line, `"..."` quoted fields unquoted.
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(ch),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// The runs of `solver` for scene `name` with `count` spheres in the earlier table `path`.
+fn reused(path: &Path, name: &str, count: usize, solver: &str) -> Result<Vec<Run>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let num = |v: &str| v.parse::<f64>().unwrap_or(0.0);
+    let mut runs = Vec::new();
+    for line in text.lines().skip(1) {
+        let f = fields(line);
+        if f.len() < 15 || f[0] != name || f[1] != count.to_string() || f[3] != solver {
+            continue;
+        }
+        runs.push(Run {
+            solver: if solver == "dynamic" {
+                "dynamic"
+            } else {
+                "quasi-static"
+            },
+            time_scale: num(&f[4]),
+            mass_scaling: num(&f[5]),
+            tolerance: num(&f[6]),
+            status: f[7].clone(),
+            seconds: num(&f[8]),
+            steps: f[9].parse().unwrap_or(0),
+            density: f[14].split_whitespace().map(num).collect(),
+        });
+    }
+    if runs.is_empty() {
+        return Err(format!(
+            "{}: no {solver} runs of {name} with {count} spheres",
+            path.display()
+        )
+        .into());
+    }
+    Ok(runs)
 }
 
 /// The scene file's spec, with the sphere count, mass scaling and time scale overridden.
@@ -213,7 +278,16 @@ fn quasi_static(
     real: &[f64],
 ) -> Result<(String, f64, u64, Vec<f64>), Error> {
     let started = Instant::now();
-    let mut net = NetworkSolver::from_dynamic(h, wall_law, params)?;
+    // The dynamic solver wraps its positions into a periodic box only at a neighbour-list
+    // rebuild, so a sphere can stand a little outside it, which `from_dynamic` refuses: a
+    // copy with the positions wrapped (the pair states are carried over by pair, not by
+    // image).
+    let mut h = Solver::restore_with_wall_law(h.law().clone(), wall_law, h.checkpoint())?;
+    let domain = *h.domain();
+    for x in &mut h.particles_mut().position {
+        *x = domain.wrap(*x);
+    }
+    let mut net = NetworkSolver::from_dynamic(&h, wall_law, params)?;
     let steps0 = net.steps();
     let mut density = vec![net.relative_density()];
     let mut status = "ok".to_owned();
@@ -306,6 +380,16 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
     // The quasi-static runs, the reference last.
     let mut tolerances = o.tolerances.clone();
     tolerances.push(o.reference);
+    let make = |solver: &str| o.only.as_deref().is_none_or(|only| only == solver);
+    if !make("quasi-static") {
+        tolerances.clear();
+        runs.extend(reused(
+            o.reuse.as_deref().unwrap_or(Path::new("")),
+            name,
+            count,
+            "quasi-static",
+        )?);
+    }
     for (k, &tol) in tolerances.iter().enumerate() {
         let mut q = base.clone();
         q.numerics.mass_scaling = Some(m_min);
@@ -334,7 +418,15 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
             density,
         });
     }
-    for &f in &o.time_scales {
+    if !make("dynamic") {
+        runs.extend(reused(
+            o.reuse.as_deref().unwrap_or(Path::new("")),
+            name,
+            count,
+            "dynamic",
+        )?);
+    }
+    for &f in o.time_scales.iter().filter(|_| make("dynamic")) {
         let mut spec_f = base.clone();
         if let Some(s) = spec_f.law.sintering.as_mut() {
             s.time_scale = s0 * f;
@@ -360,20 +452,26 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
             });
         }
     }
+    // The reference: the quasi-static run of the smallest tolerance that ran through, else the
+    // dynamic run of the smallest time and mass scaling that did.
     let full = |r: &Run| r.status == "ok" && r.density.len() == real.len();
-    let n_qs = tolerances.len();
-    let (reference_index, reference) = if full(&runs[n_qs - 1]) {
+    let qs_ref = (0..runs.len())
+        .filter(|&k| runs[k].solver == "quasi-static" && full(&runs[k]))
+        .min_by(|&a, &b| runs[a].tolerance.total_cmp(&runs[b].tolerance));
+    let (reference_index, reference) = if let Some(k) = qs_ref {
         (
-            Some(n_qs - 1),
-            format!("quasi-static at tolerance {:e}", o.reference),
+            Some(k),
+            format!("quasi-static at tolerance {:e}", runs[k].tolerance),
         )
     } else {
-        let tight = (n_qs..runs.len()).filter(|&k| full(&runs[k])).min_by(|&a, &b| {
-            let key = |r: &Run| (r.time_scale, r.mass_scaling);
-            key(&runs[a])
-                .partial_cmp(&key(&runs[b]))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        let tight = (0..runs.len())
+            .filter(|&k| runs[k].solver == "dynamic" && full(&runs[k]))
+            .min_by(|&a, &b| {
+                let key = |r: &Run| (r.time_scale, r.mass_scaling);
+                key(&runs[a])
+                    .partial_cmp(&key(&runs[b]))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
         match tight {
             Some(k) => (
                 Some(k),
@@ -420,7 +518,7 @@ fn main() -> Result<(), Error> {
         results.push(scene(name, &o)?);
     }
     let mut csv = String::from(
-        "scene,spheres,real_seconds,solver,time_scale,mass_scaling,tolerance,status,wall_seconds,steps,final_density,max_error,end_error,reference\n",
+        "scene,spheres,real_seconds,solver,time_scale,mass_scaling,tolerance,status,wall_seconds,steps,final_density,max_error,end_error,reference,density_curve\n",
     );
     for s in &results {
         for (k, r) in s.runs.iter().enumerate() {
@@ -428,7 +526,7 @@ fn main() -> Result<(), Error> {
             let fmt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:.3e}"));
             let _ = writeln!(
                 csv,
-                "{},{},{:.4e},{},{},{},{},\"{}\",{:.3},{},{},{},{},{}",
+                "{},{},{:.4e},{},{},{},{},\"{}\",{:.3},{},{},{},{},{},{}",
                 s.name,
                 s.count,
                 s.real_seconds,
@@ -455,6 +553,11 @@ fn main() -> Result<(), Error> {
                 fmt(e.map(|e| e.0)),
                 fmt(e.map(|e| e.1)),
                 s.reference_index == Some(k),
+                r.density
+                    .iter()
+                    .map(|d| format!("{d:.9}"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
             );
         }
     }

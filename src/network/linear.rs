@@ -88,13 +88,12 @@ pub(crate) fn pcg_in(
             // x += alpha p; r -= alpha ap; r . r; z = M^-1 r; r . z, chunk by chunk.
             let inv = &op.inv_blocks;
             let (pp, app) = (&p.p, &ap.p);
-            let mut items: Vec<_> = x
-                .p
-                .chunks_mut(par::CHUNK)
-                .zip(r.p.chunks_mut(par::CHUNK))
-                .zip(z.p.chunks_mut(par::CHUNK))
-                .zip(sums.iter_mut())
-                .collect();
+            let mut items: Vec<_> =
+                x.p.chunks_mut(par::CHUNK)
+                    .zip(r.p.chunks_mut(par::CHUNK))
+                    .zip(z.p.chunks_mut(par::CHUNK))
+                    .zip(sums.iter_mut())
+                    .collect();
             par::for_each_item(&mut items, |c, (((xc, rc), zc), s)| {
                 let start = c * par::CHUNK;
                 let (mut sr, mut sz) = (0.0, 0.0);

@@ -188,7 +188,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             // The same round-off in the mean stress: `sqrt(N)` contacts of `k_max eps |x| |d|`;
             // and the box's own resolution: one unit in the last place of `1 + eps` moves
             // every pair's overlap by `eps |d|` at once, the stress by `eps sum k_c d_c^2 / (3V)`.
-            let [k_d2] = par::sum(lin.len(), |k| [lin[k].tangent * lin[k].distance * lin[k].distance]);
+            let [k_d2] = par::sum(lin.len(), |k| {
+                [lin[k].tangent * lin[k].distance * lin[k].distance]
+            });
             let stress_floor = (k_max * 0.25 * position_roundoff * set.ell * (lin.len() as f64).sqrt())
                 .max(f64::EPSILON * k_d2)
                 / (3.0 * volume);

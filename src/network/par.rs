@@ -124,7 +124,10 @@ pub(crate) fn max(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
     let chunk = |c: usize| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).fold(0.0, pick);
     #[cfg(feature = "parallel")]
     if parallel(n) {
-        return (0..n.div_ceil(CHUNK)).into_par_iter().map(chunk).reduce(|| 0.0, pick);
+        return (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(chunk)
+            .reduce(|| 0.0, pick);
     }
     (0..n.div_ceil(CHUNK)).map(chunk).fold(0.0, pick)
 }
