@@ -30,12 +30,19 @@
 //! through, the reference is the dynamic run with the smallest time and mass scaling, and the
 //! chart's title says so.
 //!
+//! The table has one row per run: its solver and settings, status, wall time, steps, final
+//! density, the two errors (empty for the reference and for a run that did not run through),
+//! whether it is the reference, and `density_curve`, the relative density at the output
+//! times, space-separated (all of them for a run that ran through).
+//!
 //! Options (`--name value`): `--scenes` (comma-separated scene names, default
 //! `hot_pressing,free_sintering`), `--count` (spheres; default the scene's), `--time-scales`
 //! (factors `f` on the scene's time scale, default `0.25,1,4,16`), `--mass-scalings`
 //! (default `1e4,1e5,1e6,1e7`), `--tolerances` (quasi-static, default `1e-2,1e-3,1e-4`),
 //! `--reference` (default `1e-5`), `--points` (default `30`), `--stage` (fraction of the
-//! scene's sintering stage to run, in (0, 1], default 1).
+//! scene's sintering stage to run, in (0, 1], default 1), `--only dynamic|quasi-static` with
+//! `--reuse FILE` (make only that solver's runs, and take the other's from an earlier table
+//! of the same scenes, sizes and points: to redo the quasi-static side alone, say).
 
 use sinterdem::ContactModel;
 use sinterdem::law::Law;
@@ -578,7 +585,7 @@ const COLORS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"
 /// scale, marker size by mass scaling, the quasi-static runs black diamonds joined by a line;
 /// failed runs as crosses on the top edge.
 fn svg(results: &[SceneResult]) -> String {
-    let (pw, ph, left, bottom, top, right) = (460.0, 400.0, 70.0, 50.0, 60.0, 20.0);
+    let (pw, ph, left, bottom, top, right) = (520.0, 440.0, 70.0, 50.0, 60.0, 20.0);
     let legend = 230.0;
     let w = pw * results.len() as f64 + legend;
     let h = ph;
@@ -626,14 +633,22 @@ fn svg(results: &[SceneResult]) -> String {
             r.count,
             r.real_seconds
         );
+        let mid = ox + (left + pw - right) / 2.0;
         let _ = writeln!(
             s,
-            "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{title}</text>\n\
-             <text x=\"{}\" y=\"34\" text-anchor=\"middle\" font-size=\"10\">reference: {}</text>",
-            ox + (left + pw - right) / 2.0,
-            ox + (left + pw - right) / 2.0,
-            r.reference.replace('&', "and")
+            "<text x=\"{mid}\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">{title}</text>"
         );
+        // The reference, wrapped at a colon (the fallback's reason goes on its own line).
+        let text = format!("reference: {}", r.reference.replace('&', "and"));
+        for (k, part) in text.splitn(2, "): ").enumerate() {
+            let part = if k == 0 && text.contains("): ") { format!("{part})") } else { part.to_owned() };
+            let _ = writeln!(
+                s,
+                "<text x=\"{mid}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\"{}>{part}</text>",
+                34.0 + 13.0 * k as f64,
+                if k == 1 { " fill=\"#b00000\"" } else { "" }
+            );
+        }
         let (x_lo, x_hi, y_lo, y_hi) = (ox + left, ox + pw - right, h - bottom, top);
         let _ = writeln!(
             s,
@@ -674,9 +689,10 @@ fn svg(results: &[SceneResult]) -> String {
         );
         let _ = writeln!(
             s,
-            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">wall time of the sintering stage [s]</text>\n\
-             <text x=\"{1}\" y=\"{2}\" transform=\"rotate(-90 {1} {2})\" text-anchor=\"middle\">relative density error</text>",
+            "<text x=\"{0}\" y=\"{1}\" text-anchor=\"middle\">wall time of the sintering stage [s]</text>\n\
+             <text x=\"{2}\" y=\"{3}\" transform=\"rotate(-90 {2} {3})\" text-anchor=\"middle\">relative density error</text>",
             ox + (left + pw - right) / 2.0,
+            h - 12.0,
             ox + 16.0,
             (top + h - bottom) / 2.0
         );
