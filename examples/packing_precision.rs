@@ -47,6 +47,8 @@
 use sinterdem::ContactModel;
 use sinterdem::law::Law;
 use sinterdem::network::{NetworkParams, NetworkSolver};
+use sinterdem::schedule::{Schedule, Sign};
+use sinterdem::solver::WallMotion;
 use sinterdem::solver::{Solver, SolverCheckpoint};
 use sinterdem::spec::{Model, ModelKind, Scene, SceneSpec, WallLaw};
 use sinterdem::{Blend, KelvinVoigt, KelvinVoigtParams, Sintering};
@@ -70,6 +72,11 @@ struct Options {
     stage: f64,
     /// Which solver's runs to make (`None`: both); the other's come from `reuse`.
     only: Option<String>,
+    /// The quasi-static runs start from the hand-over's contact states (`false`) or, with the
+    /// sintering law alone, from fresh ones (`true`, `--fresh`).
+    fresh: bool,
+    /// Mass scaling of the hand-over run (default: the smallest of `mass_scalings`).
+    handover_mass: Option<f64>,
     /// An earlier `packing_precision.csv` to take the other solver's runs from.
     reuse: Option<PathBuf>,
 }
@@ -98,6 +105,8 @@ fn options() -> Result<Options, Error> {
         points: 30,
         stage: 1.0,
         only: None,
+        fresh: false,
+        handover_mass: None,
         reuse: None,
     };
     let mut args = std::env::args().skip(1);
@@ -106,6 +115,10 @@ fn options() -> Result<Options, Error> {
             o.out = PathBuf::from(a);
             continue;
         };
+        if name == "fresh" {
+            o.fresh = true;
+            continue;
+        }
         let v = args.next().ok_or_else(|| format!("--{name}: expected a value"))?;
         match name {
             "scenes" => o.scenes = v.split(',').map(|s| s.trim().to_owned()).collect(),
@@ -139,6 +152,7 @@ fn options() -> Result<Options, Error> {
                 o.only = Some(v);
             }
             "reuse" => o.reuse = Some(PathBuf::from(v)),
+            "handover-mass" => o.handover_mass = Some(list(&v, name)?[0]),
             _ => return Err(format!("unknown option --{name}").into()),
         }
     }
@@ -212,7 +226,7 @@ fn spec(name: &str, o: &Options) -> Result<SceneSpec, Error> {
 
 fn blend(law: &Law) -> Result<BlendLaw, Error> {
     match law {
-        Law::Blend(b) => Ok(b.clone()),
+        Law::Blend(b) => Ok(*b),
         _ => Err("the scene's law is not a blend: the comparison starts at the end of its ramp".into()),
     }
 }
@@ -289,12 +303,53 @@ fn quasi_static(
     // rebuild, so a sphere can stand a little outside it, which `from_dynamic` refuses: a
     // copy with the positions wrapped (the pair states are carried over by pair, not by
     // image).
-    let mut h = Solver::restore_with_wall_law(h.law().clone(), wall_law, h.checkpoint())?;
+    let mut h = Solver::restore_with_wall_law(*h.law(), wall_law, h.checkpoint())?;
     let domain = *h.domain();
     for x in &mut h.particles_mut().position {
         *x = domain.wrap(*x);
     }
     let mut net = NetworkSolver::from_dynamic(&h, wall_law, params)?;
+    run_network(&mut net, started, t_h, s0, real)
+}
+
+/// The quasi-static solver with the blend's sintering law alone, from the hand-over's
+/// positions, box and walls with fresh contact states (every touching contact starting at
+/// force 0), from t = 0: the servo pressure and box stress held at their hand-over values
+/// (both scenes hold them constant after the ramp).
+fn quasi_static_fresh(
+    h: &Solver<BlendLaw, KelvinVoigt>,
+    wall_law: KelvinVoigt,
+    mut params: NetworkParams,
+    t_h: f64,
+    s0: f64,
+    real: &[f64],
+) -> Result<(String, f64, u64, Vec<f64>), Error> {
+    let started = Instant::now();
+    let domain = *h.domain();
+    let mut particles = h.particles().clone();
+    for x in &mut particles.position {
+        *x = domain.wrap(*x);
+    }
+    let held = |s: &Schedule| Schedule::new("held", s.value(t_h), Sign::Any);
+    let mut walls = h.walls().to_vec();
+    for w in &mut walls {
+        if let WallMotion::Servo { pressure, .. } = &mut w.motion {
+            *pressure = held(pressure)?;
+        }
+    }
+    params.box_stress = params.box_stress.as_ref().map(held).transpose()?;
+    let mut net = NetworkSolver::new(*h.law().second(), wall_law, particles, domain, walls, params)?;
+    run_network(&mut net, started, 0.0, s0, real)
+}
+
+/// Runs `net` from `t0` to the real times `real` (time scale `s0`).
+fn run_network<L: ContactModel>(
+    net: &mut NetworkSolver<L, KelvinVoigt>,
+    started: Instant,
+    t_h: f64,
+    s0: f64,
+    real: &[f64],
+) -> Result<(String, f64, u64, Vec<f64>), Error> {
     let steps0 = net.steps();
     let mut density = vec![net.relative_density()];
     let mut status = "ok".to_owned();
@@ -335,7 +390,15 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
         .as_ref()
         .ok_or("the scene has no [law.sintering]")?
         .time_scale;
-    let m_min = o.mass_scalings.iter().copied().fold(f64::INFINITY, f64::min);
+    let m_min = o
+        .handover_mass
+        .unwrap_or_else(|| o.mass_scalings.iter().copied().fold(f64::INFINITY, f64::min));
+    if o.mass_scalings.iter().any(|&m| m < m_min) {
+        return Err(format!(
+            "--handover-mass {m_min:e}: expected at most the smallest mass scaling of the grid"
+        )
+        .into());
+    }
     let mut hand = base.clone();
     hand.numerics.mass_scaling = Some(m_min);
     let scene: Scene = hand.build(name)?;
@@ -365,7 +428,7 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
         .collect::<Result<Vec<_>, _>>()?;
     let started = Instant::now();
     let mut h = Solver::with_wall_law(
-        law.clone(),
+        law,
         wall_law,
         particles,
         packing.domain()?,
@@ -406,7 +469,11 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
         let Model::QuasiStatic(qs) = q.build(name)?.model else {
             return Err("expected a quasi-static scene".into());
         };
-        let (status, seconds, steps, density) = quasi_static(&h, wall_law, qs.params, t_h, s0, &real)?;
+        let (status, seconds, steps, density) = if o.fresh {
+            quasi_static_fresh(&h, wall_law, qs.params, t_h, s0, &real)?
+        } else {
+            quasi_static(&h, wall_law, qs.params, t_h, s0, &real)?
+        };
         let reference = k + 1 == tolerances.len();
         println!(
             "  quasi-static tolerance {tol:e}{}: {status}, {steps} steps, {seconds:.2} s, density {:.6} at {:.3e} s",
@@ -441,7 +508,7 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
         let law_f = blend(&spec_f.law.build()?)?;
         for &m in &o.mass_scalings {
             let (status, seconds, steps, density) =
-                dynamic(&saved, law_f.clone(), wall_law, m / m_min, t_h, s0 * f, &real)?;
+                dynamic(&saved, law_f, wall_law, m / m_min, t_h, s0 * f, &real)?;
             println!(
                 "  dynamic time scale {:e}, mass scaling {m:e}: {status}, {steps} steps, {seconds:.2} s, density {:.6}",
                 s0 * f,
@@ -641,7 +708,11 @@ fn svg(results: &[SceneResult]) -> String {
         // The reference, wrapped at a colon (the fallback's reason goes on its own line).
         let text = format!("reference: {}", r.reference.replace('&', "and"));
         for (k, part) in text.splitn(2, "): ").enumerate() {
-            let part = if k == 0 && text.contains("): ") { format!("{part})") } else { part.to_owned() };
+            let part = if k == 0 && text.contains("): ") {
+                format!("{part})")
+            } else {
+                part.to_owned()
+            };
             let _ = writeln!(
                 s,
                 "<text x=\"{mid}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\"{}>{part}</text>",
