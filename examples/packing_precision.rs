@@ -5,7 +5,7 @@
 //! `docs/charts`).
 //!
 //! ```text
-//! cargo run --release --example packing_precision -- docs/charts
+//! cargo run --release --example packing_precision -- docs/charts    # ~31 min on 2 shared cores
 //! cargo run --release --example packing_precision -- /tmp/out --scenes hot_pressing \
 //!     --count 100 --time-scales 1,4 --mass-scalings 1e5 --tolerances 1e-3 --reference 1e-4
 //! ```
@@ -40,9 +40,14 @@
 //! (factors `f` on the scene's time scale, default `0.25,1,4,16`), `--mass-scalings`
 //! (default `1e4,1e5,1e6,1e7`), `--tolerances` (quasi-static, default `1e-2,1e-3,1e-4`),
 //! `--reference` (default `1e-5`), `--points` (default `30`), `--stage` (fraction of the
-//! scene's sintering stage to run, in (0, 1], default 1), `--only dynamic|quasi-static` with
-//! `--reuse FILE` (make only that solver's runs, and take the other's from an earlier table
-//! of the same scenes, sizes and points: to redo the quasi-static side alone, say).
+//! scene's sintering stage to run, in (0, 1], default 1), `--only dynamic|quasi-static|none`
+//! with `--reuse FILE` (make only that solver's runs, or none, and take the others from an
+//! earlier table of the same scenes, sizes and points: to redo the quasi-static side alone,
+//! or to redraw the chart from a table that runs were appended to), `--handover-mass` (mass
+//! scaling of the hand-over run, at most the grid's smallest; default the smallest), `--fresh`
+//! (the quasi-static runs from fresh contact states with the blend's sintering law alone,
+//! the servo pressure and box stress held at their hand-over values, instead of
+//! `from_dynamic`).
 
 use sinterdem::ContactModel;
 use sinterdem::law::Law;
@@ -146,8 +151,10 @@ fn options() -> Result<Options, Error> {
                 }
             }
             "only" => {
-                if v != "dynamic" && v != "quasi-static" {
-                    return Err(format!("--only {v:?}: expected \"dynamic\" or \"quasi-static\"").into());
+                if !["dynamic", "quasi-static", "none"].contains(&v.as_str()) {
+                    return Err(
+                        format!("--only {v:?}: expected \"dynamic\", \"quasi-static\" or \"none\"").into(),
+                    );
                 }
                 o.only = Some(v);
             }
@@ -435,7 +442,8 @@ fn scene(name: &str, o: &Options) -> Result<SceneResult, Error> {
         walls,
         scene.solver_params(),
     )?;
-    while h.time() < t_h {
+    // With `--only none` nothing runs from the hand-over: the chart is redrawn from `--reuse`.
+    while h.time() < t_h && o.only.as_deref() != Some("none") {
         h.step_until(t_h)?;
     }
     println!(
