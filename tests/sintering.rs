@@ -532,18 +532,39 @@ fn parameter_errors_name_the_parameter() {
     );
 }
 
-/// `prepare` only caches D_eff(T): a prepared law gives bit-identical forces and states at the
-/// prepared temperature, and falls back to computing D_eff at any other (exact equality).
+/// `prepare` only caches the step's constants (D_eff(T), and for a constant stiffness
+/// `pi/(8 D_eff k_n)`, `1/dt`, `1/(k_n dt)`): a prepared law gives bit-identical forces and
+/// states on the prepared step, and falls back to computing them on any other step, at another
+/// temperature or with another `dt` (exact equality), and for a Hertz stiffness.
 #[test]
 fn prepare_caches_the_diffusivity_without_changing_results() {
-    let plain = Sintering::new(SinteringParams::default()).unwrap();
+    let hertz = SinteringParams {
+        stiffness: Stiffness::Hertz {
+            youngs_modulus: 1e9,
+            poisson_ratio: 0.3,
+            reference_overlap: 1e-8,
+        },
+        ..SinteringParams::default()
+    };
+    for params in [SinteringParams::default(), hertz] {
+        prepared_law_gives_the_same_results(params);
+    }
+}
+
+fn prepared_law_gives_the_same_results(params: SinteringParams) {
+    let plain = Sintering::new(params).unwrap();
     let mut prepared = plain;
     let hot = Step::new(1e-3, 1.0, 1673.0).unwrap();
     prepared.prepare(&hot);
     assert_eq!(plain, prepared, "the cache is not part of the law's value");
-    for (u, v) in [(1e-9, 1e-9), (1e-8, -1e-10), (4e-7, 0.0)] {
+    let steps = [
+        hot,
+        Step::new(1e-3, 1.0, 1573.0).unwrap(),
+        Step::new(2e-3, 1.0, 1673.0).unwrap(),
+    ];
+    for (u, v) in [(1e-9, 1e-9), (1e-8, -1e-10), (4e-7, 0.0), (9e-6, 1e-9)] {
         let kin = Kinematics::new(u, v, 10e-6, 12e-6, 1e-11, 2e-11);
-        for step in [hot, Step::new(1e-3, 1.0, 1573.0).unwrap()] {
+        for step in steps {
             let (mut a, mut b) = (MaxwellState::default(), MaxwellState::default());
             let fa = plain.evaluate(&kin, &mut a, &step);
             let fb = prepared.evaluate(&kin, &mut b, &step);

@@ -103,6 +103,14 @@ impl MaxwellScheme {
     #[must_use]
     #[inline]
     pub(crate) fn relax(self, force: f64, load: f64, r: f64) -> f64 {
+        self.relax_with_inverse(force, load, r, r.recip())
+    }
+
+    /// [`relax`](Self::relax) given `1/r` as well (`tau/dt`), for a law that has it without a
+    /// division: the exponential scheme's `(1 - e^{-r})/r` is then a product.
+    #[must_use]
+    #[inline]
+    pub(crate) fn relax_with_inverse(self, force: f64, load: f64, r: f64, inv_r: f64) -> f64 {
         match self {
             Self::ForwardEuler => force * (1.0 - r) + load,
             Self::Trapezoidal => {
@@ -122,7 +130,7 @@ impl MaxwellScheme {
                 let decay = (-r).exp();
                 let series =
                     1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r / 720.0))));
-                let quotient = (1.0 - decay) / r;
+                let quotient = (1.0 - decay) * inv_r;
                 let phi = if r < 0.01 { series } else { quotient };
                 force * decay + load * phi
             }
@@ -197,8 +205,38 @@ pub(crate) fn advance_branch(
     c_e: f64,
     dt: f64,
 ) -> (f64, f64) {
-    let f_new = scheme.relax(state.force, k * v * dt, r);
-    let elastic_rate = (f_new - state.force) / (k * dt);
+    let inverses = Inverses {
+        r: r.recip(),
+        k_dt: (k * dt).recip(),
+    };
+    advance_branch_with(state, scheme, v, k, r, c_e, dt, inverses)
+}
+
+/// The reciprocals [`advance_branch_with`] multiplies by instead of dividing.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Inverses {
+    /// `1/r = tau/dt`.
+    pub r: f64,
+    /// `1/(k_n dt)` in 1/N.
+    pub k_dt: f64,
+}
+
+/// [`advance_branch`] given `1/r` and `1/(k dt)`, for a law that has them without a division
+/// (the sintering law prepares `1/(k_n dt)` once per step and gets `1/r = tau/dt` by a product).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn advance_branch_with(
+    state: &mut MaxwellState,
+    scheme: MaxwellScheme,
+    v: f64,
+    k: f64,
+    r: f64,
+    c_e: f64,
+    dt: f64,
+    inverses: Inverses,
+) -> (f64, f64) {
+    let f_new = scheme.relax_with_inverse(state.force, k * v * dt, r, inverses.r);
+    let elastic_rate = (f_new - state.force) * inverses.k_dt;
     let viscous_rate = v - elastic_rate;
     // The dashpot carries the mean force of the step while it moves by du_v.
     let power = 0.5 * (f_new + state.force) * viscous_rate + c_e * elastic_rate * elastic_rate;

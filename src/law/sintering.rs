@@ -5,11 +5,11 @@
 //! force `F_s(a)`, the grain-boundary viscosity `eta(a, T)`, the Arrhenius `D_eff(T)`, the neck
 //! law `a(u)` and the equilibrium neck `a_eq`.
 
-use super::maxwell::{MaxwellState, advance_branch, branch_force, state_carrying};
+use super::maxwell::{Inverses, MaxwellState, advance_branch_with, branch_force, state_carrying};
 use super::{ContactForce, ContactModel, Step};
 use crate::error::ParameterError;
 use crate::geometry::Kinematics;
-use crate::material::SinteringParams;
+use crate::material::{SinteringParams, Stiffness};
 use core::f64::consts::PI;
 
 /// Boltzmann constant `k_B` in J/K.
@@ -67,8 +67,54 @@ pub struct Sintering {
     prefactor: f64,
     /// `Q/R_g` in K.
     activation_temperature: f64,
-    /// `(T, D_eff(T))` of the last [`ContactModel::prepare`]; NaN before the first.
-    prepared: (f64, f64),
+    /// What the last [`ContactModel::prepare`] computed from its step; NaN before the first.
+    prepared: Prepared,
+}
+
+/// The step's constants of the sintering law, computed once per step by
+/// [`ContactModel::prepare`] so that a contact's evaluation has one division (`r = dt/tau`)
+/// and one `sqrt` (the neck radius) besides the `exp` of its Maxwell update.
+#[derive(Debug, Clone, Copy)]
+struct Prepared {
+    /// Temperature `T` in K the constants are for.
+    temperature: f64,
+    /// `D_eff(T)` in m^5/(N s).
+    diffusivity: f64,
+    /// Step `dt` in s the constants below are for; NaN when the stiffness is not constant
+    /// (they then depend on the contact).
+    dt: f64,
+    /// `pi/(8 D_eff k_n)` in s/m^4, so that `tau = eta/k_n = a^4 pi/(8 D_eff k_n)` is one
+    /// product.
+    tau_per_a4: f64,
+    /// `1/dt` in 1/s.
+    inv_dt: f64,
+    /// `1/(k_n dt)` in 1/N.
+    inv_k_dt: f64,
+}
+
+impl Prepared {
+    /// Nothing prepared yet.
+    const NONE: Self = Self {
+        temperature: f64::NAN,
+        diffusivity: f64::NAN,
+        dt: f64::NAN,
+        tau_per_a4: f64::NAN,
+        inv_dt: f64::NAN,
+        inv_k_dt: f64::NAN,
+    };
+
+    /// The constants of step `dt` at diffusivity `d_eff` for stiffness `k`.
+    #[inline]
+    fn new(temperature: f64, d_eff: f64, dt: f64, k: f64) -> Self {
+        Self {
+            temperature,
+            diffusivity: d_eff,
+            dt,
+            tau_per_a4: PI / (8.0 * d_eff * k),
+            inv_dt: dt.recip(),
+            inv_k_dt: (k * dt).recip(),
+        }
+    }
 }
 
 /// Two laws are equal when their parameters are: the prepared `D_eff` is a cache.
@@ -94,7 +140,7 @@ impl Sintering {
             kappa_per_radius: params.neck_law.kappa(1.0),
             prefactor: params.time_scale * params.boundary_diffusion * params.atomic_volume / BOLTZMANN,
             activation_temperature: params.activation_energy / GAS_CONSTANT,
-            prepared: (f64::NAN, f64::NAN),
+            prepared: Prepared::NONE,
         })
     }
 
@@ -150,8 +196,8 @@ impl Sintering {
     /// same number [`Sintering::diffusivity`] computes.
     #[inline]
     fn prepared_diffusivity(&self, t: f64) -> f64 {
-        if t == self.prepared.0 {
-            self.prepared.1
+        if t == self.prepared.temperature {
+            self.prepared.diffusivity
         } else {
             self.diffusivity(t)
         }
@@ -191,18 +237,33 @@ impl Sintering {
         self.sintering_radius(kin) * self.sin_half
     }
 
-    /// `(F_s, r = dt k_n/eta)` of the contact at temperature `t` for `dt k_n` (m): `(0, 0)`
-    /// (`eta = infinity`) past the equilibrium neck.
+    /// `(F_s, a^2)` of the contact, `None` past the equilibrium neck (no driving force,
+    /// `eta = infinity`).
     #[inline]
-    fn driving_and_step_over_tau(&self, kin: &Kinematics, t: f64, dt_k: f64) -> (f64, f64) {
+    fn driving_and_neck_squared(&self, kin: &Kinematics) -> Option<(f64, f64)> {
         // `eta` takes `a^2` straight from the neck law, so the sqrt is off its path.
         let a2 = self.neck_radius_squared(kin);
         let a = a2.sqrt();
         let r_s = self.sintering_radius(kin);
-        if a >= r_s * self.sin_half {
-            (0.0, 0.0)
+        (a < r_s * self.sin_half).then(|| (self.driving_force(a, r_s), a2))
+    }
+
+    /// `(F_s, r = dt k_n/eta)` of the contact at temperature `t` for `dt k_n` (m): `(0, 0)`
+    /// (`eta = infinity`) past the equilibrium neck.
+    #[inline]
+    fn driving_and_step_over_tau(&self, kin: &Kinematics, t: f64, dt_k: f64) -> (f64, f64) {
+        self.driving_and_neck_squared(kin)
+            .map_or((0.0, 0.0), |(f_s, a2)| (f_s, self.step_over_tau(a2, t, dt_k)))
+    }
+
+    /// The step's constants: those of the last [`ContactModel::prepare`] when it was for this
+    /// step and the stiffness is constant, else computed here for the contact's `k`.
+    #[inline]
+    fn step_constants(&self, t: f64, dt: f64, k: f64) -> Prepared {
+        if dt == self.prepared.dt && t == self.prepared.temperature {
+            self.prepared
         } else {
-            (self.driving_force(a, r_s), self.step_over_tau(a2, t, dt_k))
+            Prepared::new(t, self.prepared_diffusivity(t), dt, k)
         }
     }
 }
@@ -246,10 +307,30 @@ impl ContactModel for Sintering {
         let k = self.params.stiffness.at(kin);
         let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
         let dt = step.dt();
-        let (f_s, r) = self.driving_and_step_over_tau(kin, step.temperature(), dt * k);
-        let parts = advance_branch(state, self.params.scheme, kin.normal_velocity, k, r, c_e, dt);
-        // tau = eta/k_n = dt/r.
-        branch_force(state, parts, f_s, k, c_e, dt / r)
+        let c = self.step_constants(step.temperature(), dt, k);
+        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
+        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin) {
+            Some((f_s, a2)) => {
+                let tau = a2 * a2 * c.tau_per_a4;
+                (f_s, tau, dt / tau, tau * c.inv_dt)
+            }
+            None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
+        };
+        let inverses = Inverses {
+            r: inv_r,
+            k_dt: c.inv_k_dt,
+        };
+        let parts = advance_branch_with(
+            state,
+            self.params.scheme,
+            kin.normal_velocity,
+            k,
+            r,
+            c_e,
+            dt,
+            inverses,
+        );
+        branch_force(state, parts, f_s, k, c_e, tau)
     }
 
     /// The Maxwell branch starts carrying `force + F_s`, so the total equals `force`.
@@ -285,11 +366,19 @@ impl ContactModel for Sintering {
         rate * (d_load * k - d_r * 2.0 * r / u) - d_driving
     }
 
+    /// Computes `D_eff(T)` and, for a constant stiffness, `pi/(8 D_eff k_n)`, `1/dt` and
+    /// `1/(k_n dt)` of the step.
     fn prepare(&mut self, step: &Step) {
-        let t = step.temperature();
-        if t != self.prepared.0 {
-            self.prepared = (t, self.diffusivity(t));
-        }
+        let (t, dt) = (step.temperature(), step.dt());
+        let d_eff = self.prepared_diffusivity(t);
+        self.prepared = match self.params.stiffness {
+            Stiffness::Constant(k) => Prepared::new(t, d_eff, dt, k),
+            Stiffness::Hertz { .. } => Prepared {
+                temperature: t,
+                diffusivity: d_eff,
+                ..Prepared::NONE
+            },
+        };
     }
 
     fn state_step_limit(&self, force: &ContactForce) -> f64 {

@@ -1,0 +1,107 @@
+//! Evaluates one contact law over the contacts of `benches/laws.rs` many times, for counting
+//! instructions per evaluation with callgrind (independent of the machine's load).
+//!
+//! ```sh
+//! cargo build --release --example law_instructions
+//! for reps in 100 300; do
+//!   valgrind --tool=callgrind --callgrind-out-file=/dev/null \
+//!     target/release/examples/law_instructions sintering/prepared $reps
+//! done   # instructions per evaluation: (I(300) - I(100)) / (200 * 1024)
+//! ```
+//!
+//! Laws: `kelvin-voigt`, `sintering`, `sintering/prepared`, `blend/prepared` (Kelvin-Voigt into
+//! sintering half-way through its ramp), with the parameters and steps of the benchmark.
+
+use sinterdem::material::{Damping, Stiffness};
+use sinterdem::reference::{IllustrativePair, SplitMix64, illustrative_pair};
+use sinterdem::{
+    Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering,
+    SinteringParams, Step,
+};
+use std::hint::black_box;
+
+/// Contacts per pass, as in the benchmark.
+const N: usize = 1024;
+
+/// The benchmark's contacts: radii 8-12 um, overlaps log-uniform in 1e-9..1e-6 m, velocities
+/// of either sign, 1e-4..1e-2 m/s.
+fn contacts() -> Vec<Kinematics> {
+    let mut rng = SplitMix64::new(0x5eed_5eed_5eed_5eed);
+    let mass = |radius: f64| {
+        IllustrativePair {
+            radius,
+            ..illustrative_pair()
+        }
+        .mass()
+    };
+    (0..N)
+        .map(|_| {
+            let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+            let u = rng.log_uniform(1e-9, 1e-6);
+            let speed = rng.log_uniform(1e-4, 1e-2);
+            let v = if rng.chance(0.5) { speed } else { -speed };
+            Kinematics::new(u, v, ri, rj, mass(ri), mass(rj))
+        })
+        .collect()
+}
+
+/// `reps` passes of `law` over the contacts; returns the sum of the totals.
+fn run<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
+    let kin = contacts();
+    let mut states = vec![L::State::default(); N];
+    let mut out = vec![ContactForce::ZERO; N];
+    let mut sum = 0.0;
+    for _ in 0..reps {
+        let law = black_box(law);
+        let step = black_box(step);
+        for ((k, s), o) in kin.iter().zip(states.iter_mut()).zip(out.iter_mut()) {
+            *o = law.evaluate(black_box(k), s, step);
+        }
+        sum += black_box(&out).iter().map(|f| f.total).sum::<f64>();
+    }
+    sum
+}
+
+fn kelvin_voigt() -> KelvinVoigt {
+    KelvinVoigt::new(KelvinVoigtParams {
+        stiffness: Stiffness::Constant(1.0e4),
+        damping: Damping::Ratio(0.7),
+        no_tension: true,
+    })
+    .expect("valid Kelvin-Voigt parameters")
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let name = args.next().unwrap_or_else(|| "sintering/prepared".into());
+    let reps: usize = args
+        .next()
+        .map_or(100, |s| s.parse().expect("a number of passes"));
+    let t = illustrative_pair().temperature;
+    let sintering = || Sintering::new(SinteringParams::default()).expect("valid parameters");
+    let sum = match name.as_str() {
+        "kelvin-voigt" => run(&kelvin_voigt(), &Step::new(1e-9, 0.0, 293.0).unwrap(), reps),
+        "sintering" => run(&sintering(), &Step::new(1e-3, 0.0, t).unwrap(), reps),
+        "sintering/prepared" => {
+            let step = Step::new(1e-3, 0.0, t).unwrap();
+            let mut law = sintering();
+            law.prepare(&step);
+            run(&law, &step, reps)
+        }
+        "blend/prepared" => {
+            let step = Step::new(1e-3, 1.0, t).unwrap();
+            let ramp = Ramp::Time {
+                start: 0.0,
+                duration: 2.0,
+            };
+            let mut law = Blend::new(kelvin_voigt(), sintering(), ramp).expect("valid ramp");
+            law.prepare(&step);
+            run(&law, &step, reps)
+        }
+        other => {
+            eprintln!("unknown law {other}: kelvin-voigt, sintering, sintering/prepared, blend/prepared");
+            std::process::exit(2);
+        }
+    };
+    println!("{name}: {reps} passes of {N} contacts, sum of totals {sum:e}");
+}
