@@ -127,15 +127,63 @@ impl MaxwellScheme {
                 // cancellation costs at most eps/r = 2e-14 relative. Both forms are computed
                 // and one selected: a contact population straddles r = 0.01, and a
                 // mispredicted branch costs more than the spare division.
-                let decay = (-r).exp();
-                let series =
-                    1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r / 720.0))));
+                let decay = exp_neg(r);
+                let series = 1.0
+                    - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r * (1.0 / 720.0)))));
                 let quotient = (1.0 - decay) * inv_r;
                 let phi = if r < 0.01 { series } else { quotient };
                 force * decay + load * phi
             }
         }
     }
+}
+
+/// `e^{-r}` for `r >= 0`, inlined into the exponential Maxwell update (no call into libm, so
+/// no registers spilled around one): `e^{-r} = 2^k e^f` with `k = round(-r/ln 2)`, `f = -r - k
+/// ln 2` by Cody-Waite's two-part `ln 2` (`|f| <= ln 2/2`), and `e^f = 1 + f + f^2 q(f)`, `q`
+/// the Taylor series to `f^11/13!` (truncation below `4e-18`) evaluated by Estrin's scheme for
+/// a short dependency chain. Pure arithmetic in a fixed order, so the same bits everywhere;
+/// within 1 ulp of `f64::exp` (measured in the unit test). `r` past 700 (also infinity, NaN)
+/// goes to `f64::exp`.
+#[inline]
+pub(crate) fn exp_neg(r: f64) -> f64 {
+    /// `1.5 2^52`: adding it rounds to an integer, held in the low mantissa bits.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    /// High part of `ln 2`, trailing zeros so `k LN2_HI` is exact for `|k| < 2^11`.
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+    /// `ln 2 - LN2_HI`.
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    if !(r < 700.0) {
+        return exp_neg_far(r);
+    }
+    let x = -r;
+    let shifted = x * core::f64::consts::LOG2_E + SHIFTER;
+    let k = shifted - SHIFTER;
+    // k as an integer: the low bits of `shifted` over those of SHIFTER.
+    let ki = shifted.to_bits().wrapping_sub(SHIFTER.to_bits()) as i64;
+    let f = (x - k * LN2_HI) - k * LN2_LO;
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let f8 = f4 * f4;
+    // q(f) = sum_{n=2}^{13} f^{n-2}/n!, by pairs.
+    let p0 = 1.0 / 2.0 + f * (1.0 / 6.0);
+    let p1 = 1.0 / 24.0 + f * (1.0 / 120.0);
+    let p2 = 1.0 / 720.0 + f * (1.0 / 5_040.0);
+    let p3 = 1.0 / 40_320.0 + f * (1.0 / 362_880.0);
+    let p4 = 1.0 / 3_628_800.0 + f * (1.0 / 39_916_800.0);
+    let p5 = 1.0 / 479_001_600.0 + f * (1.0 / 6_227_020_800.0);
+    let q = (p0 + f2 * p1) + f4 * (p2 + f2 * p3) + f8 * (p4 + f2 * p5);
+    let e_f = 1.0 + (f + f2 * q);
+    // 2^k, a normal number for -r > -700 > -1022 ln 2.
+    let scale = f64::from_bits(((ki + 1023) as u64) << 52);
+    e_f * scale
+}
+
+/// `e^{-r}` by `f64::exp`, out of line: the rare `r >= 700` (or NaN) of [`exp_neg`].
+#[cold]
+#[inline(never)]
+fn exp_neg_far(r: f64) -> f64 {
+    (-r).exp()
 }
 
 impl MaxwellScheme {
@@ -424,5 +472,37 @@ impl TryFrom<MaxwellParams> for Maxwell {
 impl From<Maxwell> for MaxwellParams {
     fn from(law: Maxwell) -> Self {
         law.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exp_neg;
+
+    /// Distance in ulps between two positive finite numbers.
+    fn ulps(a: f64, b: f64) -> u64 {
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    /// `exp_neg` against `f64::exp` over `r` from 1e-300 to 700, log-spaced, and at the edges.
+    #[test]
+    fn exp_neg_is_within_one_ulp_of_exp() {
+        let mut worst = 0;
+        let n = 200_000;
+        for i in 0..=n {
+            let r = 10f64.powf(-300.0 + 302.845 * f64::from(i) / f64::from(n));
+            let r = r.min(699.999);
+            worst = worst.max(ulps(exp_neg(r), (-r).exp()));
+        }
+        for i in 0..=n {
+            let r = 20.0 * f64::from(i) / f64::from(n);
+            worst = worst.max(ulps(exp_neg(r), (-r).exp()));
+        }
+        eprintln!("exp_neg: worst {worst} ulp");
+        assert!(worst <= 1, "worst {worst} ulp");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(f64::INFINITY), 0.0);
+        assert!(exp_neg(f64::NAN).is_nan());
+        assert_eq!(exp_neg(800.0), (-800.0f64).exp());
     }
 }
