@@ -48,8 +48,9 @@ fn contacts() -> Vec<Kinematics> {
 /// `reps` passes of `law` over the contacts; returns the sum of the totals.
 fn run<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
     let kin = contacts();
-    let mut states = vec![L::State::default(); N];
-    let mut out = vec![ContactForce::ZERO; N];
+    // On the heap, as a solver keeps them (the lint would put them on the stack).
+    #[allow(clippy::useless_vec)]
+    let (mut states, mut out) = (vec![L::State::default(); N], vec![ContactForce::ZERO; N]);
     let mut sum = 0.0;
     for _ in 0..reps {
         let law = black_box(law);

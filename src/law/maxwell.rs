@@ -150,10 +150,10 @@ pub(crate) fn exp_neg(r: f64) -> f64 {
     /// `1.5 2^52`: adding it rounds to an integer, held in the low mantissa bits.
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     /// High part of `ln 2`, trailing zeros so `k LN2_HI` is exact for `|k| < 2^11`.
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     /// `ln 2 - LN2_HI`.
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    if !(r < 700.0) {
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    if r >= 700.0 || r.is_nan() {
         return exp_neg_far(r);
     }
     let x = -r;
