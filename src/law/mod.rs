@@ -288,8 +288,9 @@ pub trait ContactModel: Clone + Send + Sync {
     fn evaluate(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> ContactForce;
 
     /// Once per step, before the contacts of that step: lets a law precompute what depends on
-    /// the step only (the sintering law's Arrhenius `D_eff(T)`). Optional: `evaluate` gives
-    /// the same result without it, only slower. The default does nothing.
+    /// the step only (the sintering law's Arrhenius `D_eff(T)` and its viscosity's constants).
+    /// Optional: `evaluate` gives the same result without it, only slower. The default does
+    /// nothing.
     fn prepare(&mut self, step: &Step) {
         let _ = step;
     }
