@@ -409,6 +409,54 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         Ok(())
     }
 
+    /// Starts every particle pair of the next step's set that has a fresh state (one that closed
+    /// since the last step, carrying no force in it) from the state that carries no force at
+    /// its present overlap ([`ContactModel::activate`] with force 0), as
+    /// [`activate_contacts`](Self::activate_contacts) does at the start. Without it a fresh
+    /// neck of a Maxwell branch would start with the elastic force of its whole overlap
+    /// (reached unresisted while the pair was outside the set), which relaxes within
+    /// `eta/k_n` (1e-13 s for a fresh sintering neck) and kicks the balance through the
+    /// elastic-rate dashpot however short the step (`docs/network.md`, *Fresh contacts*).
+    pub(super) fn activate_fresh(&mut self) -> Result<(), NetworkError> {
+        let floor = self.params.smallest_overlap;
+        let fresh = L::State::default();
+        let p = &self.particles;
+        let mut found = Vec::new();
+        for (k, pair) in self.list.pairs().iter().enumerate() {
+            // Fresh: the default state, and no force in the last step (a contact of a
+            // stateless law before a blend's ramp has the default state too).
+            if self.states[k] != fresh || self.pair_forces.get(k).is_some_and(|f| *f != 0.0) {
+                continue;
+            }
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
+            let (ra, rb) = (p.radius[a], p.radius[b]);
+            let u = ra + rb - d.length();
+            if u > floor * (ra * rb / (ra + rb)) {
+                found.push((
+                    k,
+                    crate::geometry::Kinematics::new(u, 0.0, ra, rb, p.mass[a], p.mass[b]),
+                ));
+            }
+        }
+        if found.is_empty() {
+            return Ok(());
+        }
+        let (law, step) = self.activation_laws()?;
+        for (k, kin) in found {
+            self.states[k] = law.activate(&kin, &step, 0.0).0;
+        }
+        Ok(())
+    }
+
+    /// The pair law prepared for an activation now, and the step it was prepared for.
+    fn activation_laws(&self) -> Result<(L, crate::law::Step), NetworkError> {
+        let step = crate::law::Step::new(self.dt, self.time, self.params.temperature.value(self.time))?;
+        let mut law = self.law.clone();
+        law.prepare(&step);
+        Ok((law, step))
+    }
+
     /// Hands a dynamic run over: its particles (in its order, ids carried), box and walls,
     /// its pair contacts WITH their states, its time and step count. The wall contacts start
     /// from fresh states of `wall_law` (the dynamic solver's wall states belong to its own

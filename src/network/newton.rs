@@ -478,7 +478,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         // The same round-off in the mean stress: `sqrt(N)` contacts of `k_max eps |x| |d|`;
         // and the box's own resolution: one unit in the last place of `1 + eps` moves every
         // pair's overlap by `eps |d|` at once, the stress by `eps sum k_c d_c^2 / (3V)`.
-        let [k_d2] = par::sum(lin.len(), |k| [lin[k].tangent * lin[k].distance * lin[k].distance]);
+        let [k_d2] = par::sum(lin.len(), |k| {
+            [lin[k].tangent * lin[k].distance * lin[k].distance]
+        });
         let stress_floor = (k_max * 0.25 * ctx.position_roundoff * set.ell * (lin.len() as f64).sqrt())
             .max(f64::EPSILON * k_d2)
             / (3.0 * volume);
@@ -610,6 +612,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     },
                 });
             }
+            self.activate_fresh()?;
             let predictor = |h: f64| Vector {
                 p: self.particles.velocity.iter().map(|v| *v * h).collect(),
                 b: self.velocity_border.iter().map(|v| v * h).collect(),
@@ -634,7 +637,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let mut start = std::mem::take(&mut self.start);
             start.save(self);
             self.apply(&half);
-            let two = match self.solve(0.5 * dt, half.z.clone()) {
+            let two = match self
+                .activate_fresh()
+                .map_err(|_| ("invalid step", 0, 0))
+                .and_then(|()| self.solve(0.5 * dt, half.z.clone()))
+            {
                 Ok(two) => two,
                 Err((why, nw, li)) => {
                     start.restore(self);
