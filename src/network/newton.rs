@@ -612,6 +612,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     },
                 });
             }
+            self.activate_fresh()?;
             let predictor = |h: f64| Vector {
                 p: self.particles.velocity.iter().map(|v| *v * h).collect(),
                 b: self.velocity_border.iter().map(|v| v * h).collect(),
@@ -636,7 +637,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let mut start = std::mem::take(&mut self.start);
             start.save(self);
             self.apply(&half);
-            let two = match self.solve(0.5 * dt, half.z.clone()) {
+            let two = match self
+                .activate_fresh()
+                .map_err(|_| ("invalid step", 0, 0))
+                .and_then(|()| self.solve(0.5 * dt, half.z.clone()))
+            {
                 Ok(two) => two,
                 Err((why, nw, li)) => {
                     start.restore(self);
