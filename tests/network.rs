@@ -335,17 +335,6 @@ fn bad_settings_are_typed_errors_naming_the_setting() {
     ));
 }
 
-#[test]
-#[ignore]
-fn probe_pair() {
-    for extrapolate in [false, true] {
-        for tol in [1e-3, 1e-4, 1e-5] {
-            let (err, steps) = free_pair(R, R, Schedule::temperature(1673.0).unwrap(), tol, extrapolate);
-            eprintln!("extrapolate {extrapolate} tol {tol:e}: error {err:.3e} in {steps} steps");
-        }
-    }
-}
-
 /// The FCC lattice with every sphere moved by up to `jitter` (m) at random: a disordered
 /// network, all contacts kept.
 fn jittered_fcc(cells: usize, u0: f64, jitter: f64, seed: u64) -> (Particles, Domain) {

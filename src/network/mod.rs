@@ -222,7 +222,8 @@ pub struct StepReport {
     pub linear_iterations: u64,
     /// Steps refused before this one was accepted (error too large, or no balance found).
     pub rejected: u32,
-    /// The error estimate over the tolerance of the accepted step (`<= 1`).
+    /// The error estimate over the tolerance of the accepted step: `<= 1`, except for a step
+    /// taken across a jump (`docs/network.md`, *Jumps*), which is kept with its larger error.
     pub error: f64,
     /// Wall time of the contact evaluations (law and tangent) of the step, s.
     pub contact_seconds: f64,

@@ -265,8 +265,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     }
 
     /// The series row of now: the dynamic solver's columns (no kinetic or potential energy;
-    /// the books of dissipated energy and wall work are not kept, 0), plus the quasi-static
-    /// columns `residual`, `newton_iterations` and `linear_iterations` of the last step.
+    /// the books of dissipated energy and wall work are not kept, 0). The quasi-static
+    /// columns of the last step come from the report:
+    /// [`NetworkRecord::of`](crate::solver::output::NetworkRecord::of)`(`[`report`](Self::report)`())`.
     #[must_use]
     pub fn series_record(&self) -> SeriesRecord {
         let extent = self.extents();
