@@ -20,43 +20,20 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sinterdem::material::{Damping, MaxwellParams, Stiffness};
-use sinterdem::reference::{IllustrativePair, SplitMix64, illustrative_pair};
+use sinterdem::reference::illustrative_pair;
 use sinterdem::{
     Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Maxwell, MaxwellScheme,
     Ramp, Sintering, SinteringParams, Step,
 };
 use std::hint::black_box;
 
-/// Contacts per batch: enough to average over varied inputs, small enough for L1/L2.
-const N: usize = 1024;
+#[path = "common/law_contacts.rs"]
+mod law_contacts;
+use law_contacts::{N, contacts};
 
 /// Sintering temperature of the model's illustrative pair, K.
 fn temperature() -> f64 {
     illustrative_pair().temperature
-}
-
-/// `N` distinct contacts of particles like the illustrative pair of `docs/model.md`: radii
-/// 8-12 um, its density (5900 kg/m^3), overlaps log-uniform in 1e-9..1e-6 m (all below the equilibrium neck, so the sintering law
-/// takes its full path), velocities of either sign, 1e-4..1e-2 m/s in magnitude (so the
-/// Kelvin-Voigt clip is active on part of them).
-fn contacts() -> Vec<Kinematics> {
-    let mut rng = SplitMix64::new(0x5eed_5eed_5eed_5eed);
-    let mass = |radius: f64| {
-        IllustrativePair {
-            radius,
-            ..illustrative_pair()
-        }
-        .mass()
-    };
-    (0..N)
-        .map(|_| {
-            let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
-            let u = rng.log_uniform(1e-9, 1e-6);
-            let speed = rng.log_uniform(1e-4, 1e-2);
-            let v = if rng.chance(0.5) { speed } else { -speed };
-            Kinematics::new(u, v, ri, rj, mass(ri), mass(rj))
-        })
-        .collect()
 }
 
 /// Kelvin-Voigt with constant `k_n`, damping ratio 0.7 and the no-tension clip.

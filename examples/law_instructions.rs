@@ -13,37 +13,15 @@
 //! sintering half-way through its ramp), with the parameters and steps of the benchmark.
 
 use sinterdem::material::{Damping, Stiffness};
-use sinterdem::reference::{IllustrativePair, SplitMix64, illustrative_pair};
+use sinterdem::reference::illustrative_pair;
 use sinterdem::{
-    Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Kinematics, Ramp, Sintering,
-    SinteringParams, Step,
+    Blend, ContactForce, ContactModel, KelvinVoigt, KelvinVoigtParams, Ramp, Sintering, SinteringParams, Step,
 };
 use std::hint::black_box;
 
-/// Contacts per pass, as in the benchmark.
-const N: usize = 1024;
-
-/// The benchmark's contacts: radii 8-12 um, overlaps log-uniform in 1e-9..1e-6 m, velocities
-/// of either sign, 1e-4..1e-2 m/s.
-fn contacts() -> Vec<Kinematics> {
-    let mut rng = SplitMix64::new(0x5eed_5eed_5eed_5eed);
-    let mass = |radius: f64| {
-        IllustrativePair {
-            radius,
-            ..illustrative_pair()
-        }
-        .mass()
-    };
-    (0..N)
-        .map(|_| {
-            let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
-            let u = rng.log_uniform(1e-9, 1e-6);
-            let speed = rng.log_uniform(1e-4, 1e-2);
-            let v = if rng.chance(0.5) { speed } else { -speed };
-            Kinematics::new(u, v, ri, rj, mass(ri), mass(rj))
-        })
-        .collect()
-}
+#[path = "../benches/common/law_contacts.rs"]
+mod law_contacts;
+use law_contacts::{N, contacts};
 
 /// `reps` passes of `law` over the contacts; returns the sum of the totals.
 fn run<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
