@@ -46,7 +46,7 @@ pub(crate) use walls::extents;
 pub use walls::{Wall, WallMotion};
 
 use crate::error::{ParameterError, positive};
-use crate::geometry::{Kinematics, Sphere, sphere_wall};
+use crate::geometry::{Kinematics, sphere_wall};
 use crate::integrate::Integrator;
 use crate::law::{ContactModel, Step};
 use crate::ledger;
@@ -1040,13 +1040,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             *w_damping = DVec3::ZERO;
             let wall_velocity = w.velocity();
             for (q, state) in states.iter_mut().enumerate() {
-                let sphere = Sphere {
-                    position: p.position[q],
-                    velocity: p.force_velocity[q],
-                    radius: p.radius[q],
-                    mass: p.mass[q],
-                };
-                let geo = sphere_wall(&sphere, w.point, w.normal, wall_velocity);
+                let geo = sphere_wall(&p.force_sphere(q), w.point, w.normal, wall_velocity);
                 if !geo.kinematics.in_contact() {
                     *state = W::State::default();
                     continue;

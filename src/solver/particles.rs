@@ -30,6 +30,16 @@ pub struct Particles {
 }
 
 impl Particles {
+    /// Particle `q` as the force pass sees it: at the velocity forces are evaluated with.
+    pub(crate) fn force_sphere(&self, q: usize) -> crate::geometry::Sphere {
+        crate::geometry::Sphere {
+            position: self.position[q],
+            velocity: self.force_velocity[q],
+            radius: self.radius[q],
+            mass: self.mass[q],
+        }
+    }
+
     /// Spheres at `position` (m) moving at `velocity` (m/s) with radii `radius` (m) and the
     /// given `density` (kg/m^3) times `mass_scaling`.
     ///

@@ -14,7 +14,7 @@
 //! only.
 
 use super::Solver;
-use crate::geometry::{Kinematics, Sphere, sphere_wall};
+use crate::geometry::{Kinematics, sphere_wall};
 use crate::law::{ContactModel, Step};
 use crate::stability::{GershgorinScratch, PackingContact, PackingRates, linear_system_critical_step};
 
@@ -179,13 +179,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         for (w, states) in self.walls.iter().zip(&self.wall_states) {
             let wall_velocity = w.velocity();
             for (q, state) in states.iter().enumerate() {
-                let sphere = Sphere {
-                    position: p.position[q],
-                    velocity: p.force_velocity[q],
-                    radius: p.radius[q],
-                    mass: p.mass[q],
-                };
-                let geo = sphere_wall(&sphere, w.point, w.normal, wall_velocity);
+                let geo = sphere_wall(&p.force_sphere(q), w.point, w.normal, wall_velocity);
                 if !geo.kinematics.in_contact() {
                     continue;
                 }
