@@ -73,20 +73,27 @@ fn brute(c: &Config) -> PairList {
     search(BruteForce::new(c.skin).unwrap(), c)
 }
 
-/// The list is sorted by `(i, j)` with `i < j < n`, and its CSR offsets agree with `i()`.
+/// The list is sorted by `(i, j)` with `i < j < n`, and its CSR offsets agree with `first`
+/// and `iter`.
 fn assert_well_formed(list: &PairList, n: usize) {
     assert_eq!(list.particle_count(), n);
     assert_eq!(list.offsets().len(), n + 1);
-    assert_eq!(list.i().len(), list.len());
+    assert_eq!(list.iter().len(), list.len());
     assert_eq!(list.images().len(), list.len());
     for i in 0..n {
         for k in list.range(i) {
-            assert_eq!(list.i()[k] as usize, i);
+            assert_eq!(list.first(k) as usize, i);
+            assert_eq!(list.get(k).i as usize, i);
         }
     }
-    for w in list.j().windows(2).zip(list.i().windows(2)) {
-        let ((j0, j1), (i0, i1)) = ((w.0[0], w.0[1]), (w.1[0], w.1[1]));
-        assert!((i0, j0) < (i1, j1), "not strictly sorted");
+    let pairs: Vec<_> = list.iter().collect();
+    assert_eq!(pairs.len(), list.len());
+    for (k, p) in pairs.iter().enumerate() {
+        assert_eq!(p.i, list.first(k));
+        assert_eq!((p.j, p.image), (list.j()[k], list.images()[k]));
+    }
+    for w in pairs.windows(2) {
+        assert!((w[0].i, w[0].j) < (w[1].i, w[1].j), "not strictly sorted");
     }
     for p in list.iter() {
         assert!(p.i < p.j && (p.j as usize) < n);
@@ -623,4 +630,41 @@ fn released_previous_list_is_empty_and_rebuilt() {
     let kept =
         sinterdem::neighbour::carry_over(list.previous(), &[5u8], list.pairs(), &mut states, 0).unwrap();
     assert_eq!((kept, states.as_slice()), (1, &[5u8][..]));
+}
+
+/// `build_in_place` lists the same pairs as `build`, keeps no previous list, reuses the
+/// list's memory, and leaves the list empty when the search fails.
+#[test]
+fn build_in_place_lists_what_build_lists() {
+    // A simple cubic lattice of 6^3 spheres 2.05 R0 apart in a periodic box.
+    let (k, a0) = (6, 2.05 * R0);
+    let x0: Vec<DVec3> = (0..k * k * k)
+        .map(|p| DVec3::new((p % k) as f64, (p / k % k) as f64, (p / (k * k)) as f64) * a0)
+        .collect();
+    let domain = Domain::periodic_box(DVec3::splat(-0.5 * a0), DVec3::splat((k as f64 - 0.5) * a0)).unwrap();
+    let c = Config {
+        domain,
+        x: x0,
+        r: vec![R0; k * k * k],
+        skin: 0.2 * R0,
+    };
+    let mut a = VerletList::new(c.skin).unwrap();
+    let mut b = VerletList::new(c.skin).unwrap();
+    a.build(&domain, &c.x, &c.r).unwrap();
+    b.build_in_place(&domain, &c.x, &c.r).unwrap();
+    assert_eq!(a.pairs(), b.pairs());
+    assert_eq!(b.pairs().len(), 3 * k * k * k);
+    let j_memory = b.pairs().j().as_ptr();
+    let mut x = c.x.clone();
+    x[0] += DVec3::splat(0.3 * c.skin);
+    a.build(&domain, &x, &c.r).unwrap();
+    b.build_in_place(&domain, &x, &c.r).unwrap();
+    assert_eq!(a.pairs(), b.pairs());
+    assert_eq!(b.previous().len(), 0);
+    assert_eq!(b.builds(), 2);
+    // The same pairs fit in the memory of the list they replace.
+    assert_eq!(b.pairs().j().as_ptr(), j_memory);
+    x[1] = DVec3::splat(f64::NAN);
+    assert!(b.build_in_place(&domain, &x, &c.r).is_err());
+    assert!(b.pairs().is_empty());
 }

@@ -570,6 +570,154 @@ fn results_do_not_depend_on_the_thread_count() {
     );
 }
 
+/// `energy_books = false` changes nothing but the books: the 4913-sphere packing of the
+/// thread-count test, 60 steps with rebuilds, with clipped Kelvin-Voigt and the automatic
+/// step (the critical step is still reduced) and with the Kelvin-Voigt-to-sintering blend
+/// (states, driving forces), on 1 and 2 threads: positions, velocities, forces, time step,
+/// contact count and builds bit for bit as with the books, the kinetic energy too; the books
+/// not kept read NaN. Tolerance: none.
+#[cfg(feature = "parallel")]
+#[test]
+fn a_run_without_the_books_follows_the_same_bits() {
+    let (r, rho) = (1e-3, 2500.0);
+    let n = [17, 17, 17];
+    let spacing = 0.995 * 2.0 * r;
+    let x = simple_cubic(n, spacing, 0.01 * r, 11);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
+    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
+    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
+    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
+    let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
+    fn run<L: ContactModel>(
+        law: L,
+        p: SolverParams,
+        particles: Particles,
+        domain: Domain,
+        threads: usize,
+    ) -> Solver<L> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = Solver::new(law, particles, domain, Vec::new(), p).unwrap();
+            for _ in 0..60 {
+                s.step().unwrap();
+            }
+            s
+        })
+    }
+    let same = |a: &Fingerprint, b: &Fingerprint| {
+        (
+            &a.position,
+            &a.velocity,
+            &a.force,
+            a.dt,
+            a.time,
+            a.contacts,
+            a.builds,
+            a.energy[0],
+        ) == (
+            &b.position,
+            &b.velocity,
+            &b.force,
+            b.dt,
+            b.time,
+            b.contacts,
+            b.builds,
+            b.energy[0],
+        )
+    };
+    let mut auto = params(Integrator::PredictedVerlet, 1.0, 0.1 * r);
+    auto.time_step = TimeStep::Auto {
+        safety: 0.2,
+        max: 1.0,
+    };
+    let dt = 5e-6;
+    let mut hot = params(Integrator::PredictedVerlet, dt, 0.1 * r);
+    hot.temperature = Schedule::temperature(1673.0).unwrap();
+    let blend = Blend::new(
+        kv(1e4, Damping::Ratio(0.3)),
+        Sintering::new(SinteringParams {
+            time_scale: 1e12,
+            ..SinteringParams::default()
+        })
+        .unwrap(),
+        Ramp::Time {
+            start: 10.0 * dt,
+            duration: 20.0 * dt,
+        },
+    )
+    .unwrap();
+    let without = |mut p: SolverParams| {
+        p.energy_books = false;
+        p.energy_drift_limit = None;
+        p
+    };
+    let kv_law = kv(1e4, Damping::Ratio(0.3));
+    let with = run(kv_law, auto.clone(), particles.clone(), domain, 1);
+    let reference = fingerprint(&with);
+    assert!(reference.builds >= 2 && with.stats().elastic > 0.0);
+    for threads in [1, 2] {
+        let s = run(kv_law, without(auto.clone()), particles.clone(), domain, threads);
+        assert!(
+            same(&reference, &fingerprint(&s)),
+            "Kelvin-Voigt without books, {threads} threads"
+        );
+        let e = s.energy();
+        assert!(e.elastic.is_nan() && e.dissipated.is_nan() && e.wall_work.is_nan());
+        assert!(s.stats().virial.is_nan() && s.mean_stress().is_nan());
+    }
+    let with = run(blend.clone(), hot.clone(), particles.clone(), domain, 1);
+    let reference = fingerprint(&with);
+    for threads in [1, 2] {
+        let s = run(
+            blend.clone(),
+            without(hot.clone()),
+            particles.clone(),
+            domain,
+            threads,
+        );
+        assert!(
+            same(&reference, &fingerprint(&s)),
+            "blend without books, {threads} threads"
+        );
+        assert!(
+            with.states() == s.states(),
+            "blend states without books, {threads} threads"
+        );
+        assert!(s.energy().driving_work.is_nan() && s.mean_neck_radius().is_nan());
+    }
+}
+
+/// The books cannot be switched off under a drift check or a box servo, which read them.
+#[test]
+fn the_books_are_refused_off_where_they_are_read() {
+    let r = 1e-3;
+    let x = vec![DVec3::ZERO, DVec3::new(2.1 * r, 0.0, 0.0)];
+    let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![r; 2], 2500.0, 1.0).unwrap();
+    let domain = Domain::periodic_box(DVec3::splat(-4.0 * r), DVec3::splat(4.0 * r)).unwrap();
+    let mut p = params(Integrator::VelocityVerlet, 1e-6, 1e-4);
+    p.energy_books = false;
+    let refused =
+        |p: SolverParams| match Solver::new(kv(1e4, Damping::None), particles.clone(), domain, Vec::new(), p)
+        {
+            Err(sinterdem::solver::SolverError::Parameter(e)) => e.parameter,
+            other => panic!("expected a parameter error, got {other:?}"),
+        };
+    // The default drift check is on.
+    assert_eq!(refused(p.clone()), "energy_books");
+    p.energy_drift_limit = None;
+    let mut servo = p.clone();
+    servo.box_control = Some(sinterdem::solver::BoxServo {
+        stress: Schedule::new("stress", 1e3, sinterdem::schedule::Sign::Any).unwrap(),
+        gain: 1e-3,
+        max_strain_per_step: 1e-5,
+    });
+    assert_eq!(refused(servo), "energy_books");
+    assert!(Solver::new(kv(1e4, Damping::None), particles.clone(), domain, Vec::new(), p).is_ok());
+}
+
 // ------------------------------------------------------------------------------------------
 // 4. Die compaction and hot pressing
 // ------------------------------------------------------------------------------------------

@@ -2,6 +2,9 @@
 //! packing relaxing under a frictionless, clipped linear spring-dashpot (k_n = 1e4 N/m,
 //! c_n = m* 2e4 1/s), dt = 1e-6 s, skin 2e-4 m.
 //!
+//! The solver keeps no energy books unless `--books` is given (the printed figures do not
+//! read them).
+//!
 //! Prints one line with the fields of the LAMMPS run's summary:
 //! `sinterdem N=... steps=... threads=... loop_s=... particle_steps_per_s=... ke_end=...
 //! contacts_per_particle_end=...`. Exit status 2 on a bad option or data file (one that cannot
@@ -53,6 +56,10 @@ pub struct Args {
     /// in a box `NX Lx` by `NY Ly` by `NZ Lz` from the same lower corner, velocities copied.
     #[arg(long, num_args = 3, value_names = ["NX", "NY", "NZ"], value_parser = at_least_one)]
     replicate: Option<Vec<usize>>,
+    /// Keep the solver's energy books and the drift check (the trajectory and the printed
+    /// figures are the same; off by default, as the LAMMPS deck keeps no books either).
+    #[arg(long)]
+    books: bool,
 }
 
 /// The packing `data` copied `counts` times along the axes, as LAMMPS's `replicate` does:
@@ -161,6 +168,11 @@ fn run(args: &Args) -> Result<Result<String, Failure>, Failure> {
     params.time_step = TimeStep::Fixed(1.0e-6);
     params.skin = 2.0e-4;
     params.temperature = Schedule::temperature(293.0)?;
+    // The line printed reads the kinetic energy and the contact count only.
+    params.energy_books = args.books;
+    if !args.books {
+        params.energy_drift_limit = None;
+    }
     let mut solver = Solver::new(law, particles, domain, Vec::new(), params)
         .with_context(|| format!("{path}: the packing cannot start a run"))
         .map_err(input)?;

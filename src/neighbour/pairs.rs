@@ -17,16 +17,17 @@ pub struct Pair {
 
 /// Candidate pairs sorted by `(i, j)`, as flat arrays and in CSR form.
 ///
-/// Pair `k` is `(i()[k], j()[k])` with image `images()[k]`. The pairs of particle `i` (its
+/// Pair `k` is `(first(k), j()[k])` with image `images()[k]`. The pairs of particle `i` (its
 /// neighbours `j > i`, ascending) are the entries `offsets()[i]..offsets()[i + 1]`, so a pair
 /// loop may run over `k` (one state per pair, in a solver's contact arrays) or over `i` (to
-/// accumulate the force on `i` without write conflicts). Per-pair data indexed by `k` can be
-/// moved to a rebuilt list with [`carry_over`].
+/// accumulate the force on `i` without write conflicts). The first particle of a pair is not
+/// stored per pair (the offsets give it): [`iter`](Self::iter) yields whole pairs in order,
+/// [`first`](Self::first) finds it for one `k`. Per-pair data indexed by `k` can be moved to a
+/// rebuilt list with [`carry_over`].
 ///
 /// Clearing or rebuilding keeps the capacity of all arrays.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct PairList {
-    i: Vec<u32>,
     j: Vec<u32>,
     images: Vec<Image>,
     /// `n + 1` entries, or none while the list was never built.
@@ -51,8 +52,9 @@ impl PairList {
     /// use sinterdem::neighbour::{Image, Pair, PairList};
     /// let p = |i, j| Pair { i, j, image: Image::ZERO };
     /// let list = PairList::from_pairs(4, &[p(1, 3), p(0, 2), p(0, 1)])?;
-    /// assert_eq!(list.i(), &[0, 0, 1]);
     /// assert_eq!(list.j(), &[1, 2, 3]);
+    /// assert_eq!(list.first(2), 1);
+    /// assert_eq!(list.iter().map(|p| p.i).collect::<Vec<_>>(), [0, 0, 1]);
     /// assert_eq!(list.offsets(), &[0, 2, 3, 3, 3]);
     /// assert_eq!(list.neighbours(0), &[1, 2]);
     /// # Ok::<(), sinterdem::neighbour::NeighbourError>(())
@@ -110,11 +112,19 @@ impl PairList {
         self.offsets.len().saturating_sub(1)
     }
 
-    /// The first particle `i` of every pair.
+    /// The first particle `i` of pair `k`: the particle whose range of the
+    /// [`offsets`](Self::offsets) holds `k` (a binary search over them; a loop over all pairs
+    /// takes them from [`iter`](Self::iter) or walks the offsets instead).
+    ///
+    /// # Panics
+    /// If `k >= len()`.
     #[must_use]
     #[inline]
-    pub fn i(&self) -> &[u32] {
-        &self.i
+    pub fn first(&self, k: usize) -> u32 {
+        assert!(k < self.len(), "pair {k} of a list of {}", self.len());
+        // The last particle whose first pair is at or before `k`: the one whose range holds it
+        // (particles without pairs before it have the same offset and come earlier).
+        (self.offsets.partition_point(|&o| o as usize <= k) - 1) as u32
     }
 
     /// The second particle `j > i` of every pair.
@@ -172,20 +182,23 @@ impl PairList {
     #[inline]
     pub fn get(&self, k: usize) -> Pair {
         Pair {
-            i: self.i[k],
+            i: self.first(k),
             j: self.j[k],
             image: self.images[k],
         }
     }
 
-    /// All pairs in order.
+    /// All pairs in order, the first particle of each taken from the offsets on the way.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = Pair> + '_ {
-        (0..self.len()).map(|k| self.get(k))
+        Pairs {
+            list: self,
+            k: 0,
+            i: 0,
+        }
     }
 
     /// Removes every pair and the particle count, keeping the capacity.
     pub fn clear(&mut self) {
-        self.i.clear();
         self.j.clear();
         self.images.clear();
         self.offsets.clear();
@@ -237,10 +250,9 @@ impl PairList {
         *slot += 1;
     }
 
-    /// Ends the second pass: each particle's neighbours sorted by `j`, and the `i` column.
+    /// Ends the second pass: each particle's neighbours sorted by `j`.
     pub(crate) fn end_placing(&mut self) {
         let count = self.offsets.len() - 1;
-        self.i.reserve_exact(self.j.len());
         let mut long = Vec::new();
         for i in 0..count {
             let range = self.range(i);
@@ -249,7 +261,6 @@ impl PairList {
                 &mut self.images[range.clone()],
                 &mut long,
             );
-            self.i.extend(core::iter::repeat_n(i as u32, range.len()));
         }
     }
 
@@ -261,10 +272,10 @@ impl PairList {
         self.offsets.push(0);
     }
 
-    /// Appends pair `(i, j)`; `j` ascending within each `i`.
+    /// Appends pair `(i, j)` of the current particle `i`; `j` ascending within each `i`.
     #[inline]
     pub(crate) fn push(&mut self, i: u32, j: u32, image: Image) {
-        self.i.push(i);
+        debug_assert_eq!(i as usize + 1, self.offsets.len(), "pairs pushed out of order");
         self.j.push(j);
         self.images.push(image);
     }
@@ -320,27 +331,67 @@ pub fn carry_over<S: Copy>(
             pairs: old_pairs.len(),
         });
     }
-    let key = |i: u32, j: u32| (u64::from(i) << 32) | u64::from(j);
-    let (oi, oj) = (old_pairs.i(), old_pairs.j());
     new_states.clear();
     new_states.reserve(new_pairs.len());
-    let mut o = 0;
     let mut kept = 0;
-    for (&i, &j) in new_pairs.i().iter().zip(new_pairs.j()) {
-        let k = key(i, j);
-        while o < oi.len() && key(oi[o], oj[o]) < k {
-            o += 1;
-        }
-        if o < oi.len() && key(oi[o], oj[o]) == k {
-            new_states.push(old_states[o]);
-            kept += 1;
-            o += 1;
-        } else {
-            new_states.push(default);
+    // Particle by particle: the old pairs of `i` are a sorted range, merged with the new.
+    for i in 0..new_pairs.particle_count() {
+        let old = old_pairs.range(i);
+        let (oj, start) = (&old_pairs.j()[old.clone()], old.start);
+        let mut o = 0;
+        for &j in new_pairs.neighbours(i) {
+            while o < oj.len() && oj[o] < j {
+                o += 1;
+            }
+            if o < oj.len() && oj[o] == j {
+                new_states.push(old_states[start + o]);
+                kept += 1;
+                o += 1;
+            } else {
+                new_states.push(default);
+            }
         }
     }
     Ok(kept)
 }
+
+/// The pairs of a [`PairList`] in order ([`PairList::iter`]): `i` advanced along the offsets.
+struct Pairs<'a> {
+    list: &'a PairList,
+    /// The next pair.
+    k: usize,
+    /// A particle at or before the next pair's first particle.
+    i: usize,
+}
+
+impl Iterator for Pairs<'_> {
+    type Item = Pair;
+
+    #[inline]
+    fn next(&mut self) -> Option<Pair> {
+        let k = self.k;
+        if k >= self.list.len() {
+            return None;
+        }
+        let offsets = &self.list.offsets;
+        while offsets[self.i + 1] as usize <= k {
+            self.i += 1;
+        }
+        self.k += 1;
+        Some(Pair {
+            i: self.i as u32,
+            j: self.list.j[k],
+            image: self.list.images[k],
+        })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.list.len() - self.k;
+        (left, Some(left))
+    }
+}
+
+impl ExactSizeIterator for Pairs<'_> {}
 
 /// Sorts one particle's neighbours `j` (distinct) ascending, their images along: an insertion
 /// sort for the few neighbours of a packing, a sort through `long` (scratch) beyond 32.

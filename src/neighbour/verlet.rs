@@ -146,7 +146,8 @@ impl<S: NeighbourSearch> VerletList<S> {
 
     /// Frees the list of the build before the last one ([`previous`](Self::previous) is
     /// empty afterwards), for a caller with no per-pair state to carry over: it then holds
-    /// one pair list between builds instead of two. The next build allocates its list anew.
+    /// one pair list between builds instead of two. The next [`build`](Self::build)
+    /// allocates its list anew; [`build_in_place`](Self::build_in_place) does not.
     pub fn release_previous(&mut self) {
         self.previous = PairList::new();
     }
@@ -311,12 +312,48 @@ impl<S: NeighbourSearch> VerletList<S> {
     ) -> Result<(), NeighbourError> {
         self.search.search(domain, positions, radii, &mut self.previous)?;
         core::mem::swap(&mut self.pairs, &mut self.previous);
+        self.built(domain, positions, radii);
+        Ok(())
+    }
+
+    /// [`build`](Self::build) for a caller with no per-pair state to carry over: the new list
+    /// is made in the place of the one it replaces, in that list's memory, and the previous
+    /// list is freed ([`release_previous`](Self::release_previous)), so that one pair list is
+    /// held during the build and after it instead of two.
+    ///
+    /// # Errors
+    /// As [`NeighbourSearch::search`]. The list is empty then (it was being rebuilt), the
+    /// reference as it was.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::neighbour::{Domain, VerletList};
+    /// let (domain, r) = (Domain::unbounded(), [1.0, 1.0]);
+    /// let mut list = VerletList::new(0.2)?;
+    /// list.build_in_place(&domain, &[DVec3::ZERO, DVec3::new(2.15, 0.0, 0.0)], &r)?;
+    /// list.build_in_place(&domain, &[DVec3::ZERO, DVec3::new(2.04, 0.0, 0.0)], &r)?;
+    /// assert_eq!((list.pairs().len(), list.previous().len(), list.builds()), (1, 0, 2));
+    /// # Ok::<(), sinterdem::neighbour::NeighbourError>(())
+    /// ```
+    pub fn build_in_place(
+        &mut self,
+        domain: &Domain,
+        positions: &[DVec3],
+        radii: &[f64],
+    ) -> Result<(), NeighbourError> {
+        self.release_previous();
+        self.search.search(domain, positions, radii, &mut self.pairs)?;
+        self.built(domain, positions, radii);
+        Ok(())
+    }
+
+    /// Records a build from `positions` in `domain` with `radii`.
+    fn built(&mut self, domain: &Domain, positions: &[DVec3], radii: &[f64]) {
         self.reference.clear();
         self.reference.extend_from_slice(positions);
         self.domain = Some(*domain);
         self.max_radius = radii.iter().copied().fold(0.0, f64::max);
         self.builds += 1;
-        Ok(())
     }
 
     /// Rebuilds the list if [`needs_rebuild`](Self::needs_rebuild); returns whether it did.

@@ -133,6 +133,25 @@ pub struct SolverParams {
     /// The energy drift that stops a run ([`DriftMonitor`]): a fraction of the run's energy
     /// scale, `None` to switch the check off. [`DriftMonitor::DEFAULT_LIMIT`] by default.
     pub energy_drift_limit: Option<f64>,
+    /// Whether the solver keeps the energy books (`true`, the default): the contacts' stored
+    /// energy, dissipation and virials ([`ContactStats`]), the per-particle dashpot and
+    /// driving forces the books read, and [`Energy`] beyond the kinetic and potential
+    /// energy. `false` makes the force loop compute the forces, the contact count and (with
+    /// an automatic step) the critical step only, for a run that reads nothing else (the
+    /// `packing` benchmark); the trajectory is the same bit for bit. Then the sums not kept
+    /// read NaN ([`Solver::stats`]: `neck_sum`, `dissipation`, `dissipated_work`, `elastic`,
+    /// the virials; [`Solver::energy`]: `elastic`, `dissipated`, `wall_work`,
+    /// `driving_work`), and so do [`Solver::mean_stress`] and [`Solver::mean_neck_radius`].
+    /// It needs `energy_drift_limit = None` and no `box_control` (which read the books): a
+    /// [`ParameterError`] naming `energy_books` otherwise.
+    #[cfg_attr(feature = "serde", serde(default = "books_default"))]
+    pub energy_books: bool,
+}
+
+/// [`SolverParams::energy_books`] of a file that does not give it.
+#[cfg(feature = "serde")]
+fn books_default() -> bool {
+    true
 }
 
 impl Default for SolverParams {
@@ -153,6 +172,7 @@ impl Default for SolverParams {
                 .expect("a finite constant is a valid schedule"),
             box_control: None,
             energy_drift_limit: Some(DriftMonitor::DEFAULT_LIMIT),
+            energy_books: true,
         }
     }
 }
@@ -307,6 +327,17 @@ pub struct Energy {
 }
 
 impl Energy {
+    /// The books not kept ([`SolverParams::energy_books`]): NaN but the kinetic and potential
+    /// energy (which [`Solver::energy`] sums over the particles).
+    const UNKEPT: Self = Self {
+        kinetic: 0.0,
+        elastic: f64::NAN,
+        potential: 0.0,
+        dissipated: f64::NAN,
+        wall_work: f64::NAN,
+        driving_work: f64::NAN,
+    };
+
     /// `kinetic + elastic + potential + dissipated - wall_work - driving_work`: constant in an
     /// exact integration, and to second order in the step in the solver's books
     /// (`docs/model.md` section 5.1).
@@ -365,6 +396,24 @@ impl ContactStats {
         self.damping_virial += o.damping_virial;
         self.has_damping |= o.has_damping;
         self.has_driving |= o.has_driving;
+    }
+
+    /// The sums the books read, marked not kept ([`SolverParams::energy_books`]).
+    fn unkept(&mut self) {
+        for x in [
+            &mut self.neck_sum,
+            &mut self.dissipation,
+            &mut self.dissipated_work,
+            &mut self.elastic,
+            &mut self.virial,
+            &mut self.driving_virial,
+            &mut self.damping_virial,
+        ] {
+            *x = f64::NAN;
+        }
+        // No books' per-particle passes.
+        self.has_damping = false;
+        self.has_driving = false;
     }
 
     const EMPTY: Self = Self {
@@ -438,8 +487,9 @@ pub struct Solver<L: ContactModel, W: ContactModel = L> {
 
 /// What one chunk of the pair loop needs to read. `R`: whether the law reads the effective
 /// radius ([`ContactModel::reads_effective_radius`]); without, the loop leaves it NaN and
-/// saves its three divisions per contact.
-struct PairInputs<'a, L, const R: bool> {
+/// saves its three divisions per contact. `F`: what a contact puts into the sums, and
+/// whether the books' sums are kept ([`parallel::PairSum::BOOKS`]).
+struct PairInputs<'a, L, const R: bool, F> {
     law: &'a L,
     step: &'a Step,
     integrator: Integrator,
@@ -451,12 +501,14 @@ struct PairInputs<'a, L, const R: bool> {
     auto_step: bool,
     /// Strain rate of the box, 1/s: the affine part `e d` of each pair's relative velocity.
     strain_rate: f64,
+    sum: core::marker::PhantomData<F>,
 }
 
-impl<L: ContactModel, const R: bool> parallel::PairEval for PairInputs<'_, L, R> {
+impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval for PairInputs<'_, L, R, F> {
     type State = L::State;
     /// Position, velocity, radius and inverse mass.
     type First = (DVec3, DVec3, f64, f64);
+    type Force = F;
 
     #[inline(always)]
     fn first(&self, a: usize) -> Self::First {
@@ -471,7 +523,7 @@ impl<L: ContactModel, const R: bool> parallel::PairEval for PairInputs<'_, L, R>
         image: Image,
         state: &mut L::State,
         s: &mut ContactStats,
-    ) -> Result<Option<parallel::PairForce>, (Kinematics, Symptom)> {
+    ) -> Result<Option<F>, (Kinematics, Symptom)> {
         let xb = if image.is_zero() {
             self.x[b]
         } else {
@@ -526,10 +578,18 @@ impl<L: ContactModel, const R: bool> parallel::PairEval for PairInputs<'_, L, R>
             };
             return Err((kin, symptom));
         }
+        s.contacts += 1;
+        if self.auto_step {
+            s.critical_step = s
+                .critical_step
+                .min(contact_critical_step(self.law, self.integrator, &kin, &f));
+        }
+        if !F::BOOKS {
+            return Ok(Some(F::new(n, f.total, f.damping, f.driving)));
+        }
         // Parts that are zero add nothing (but the sign of a zero sum): a law whose part is
         // zero by construction (Kelvin-Voigt's driving force, neck radius, dissipated work)
         // then pays nothing for it, the test folding away.
-        s.contacts += 1;
         s.dissipation += f.dissipation;
         if f.dissipated_work != 0.0 {
             s.dissipated_work += f.dissipated_work;
@@ -548,17 +608,7 @@ impl<L: ContactModel, const R: bool> parallel::PairEval for PairInputs<'_, L, R>
             s.damping_virial += f.damping * dist;
             s.has_damping = true;
         }
-        if self.auto_step {
-            s.critical_step = s
-                .critical_step
-                .min(contact_critical_step(self.law, self.integrator, &kin, &f));
-        }
-        Ok(Some(parallel::PairForce {
-            normal: n,
-            total: f.total,
-            damping: f.damping,
-            driving: f.driving,
-        }))
+        Ok(Some(F::new(n, f.total, f.damping, f.driving)))
     }
 }
 
@@ -649,12 +699,25 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 "a finite fraction > 0 of the energy scale",
             )?;
         }
+        if !params.energy_books {
+            let expected = if params.energy_drift_limit.is_some() {
+                Some("1 (true) with an energy_drift_limit, which reads the books")
+            } else if params.box_control.is_some() {
+                Some("1 (true) with a box_control, which reads the virial")
+            } else {
+                None
+            };
+            if let Some(expected) = expected {
+                return Err(ParameterError::new("energy_books", 0.0, expected).into());
+            }
+        }
         let list = VerletList::new(params.skin)?;
         let drift = params.energy_drift_limit.map(DriftMonitor::new);
         let n = particles.len();
         let free_flight = free_flight_distance(params.skin, &particles.radius);
         // The per-particle driving forces only where some law has them.
-        let driving = law.has_driving() || (!walls.is_empty() && wall_law.has_driving());
+        let books = params.energy_books;
+        let driving = books && (law.has_driving() || (!walls.is_empty() && wall_law.has_driving()));
         let mut solver = Self {
             driving_force: if driving { vec![DVec3::ZERO; n] } else { Vec::new() },
             law,
@@ -670,7 +733,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             states: Vec::new(),
             spare_states: Vec::new(),
             blocks: parallel::Blocks::default(),
-            damping_force: vec![DVec3::ZERO; n],
+            damping_force: if books { vec![DVec3::ZERO; n] } else { Vec::new() },
             time: 0.0,
             dt,
             contact_dt: dt,
@@ -678,7 +741,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             steps: 0,
             strain_rate: 0.0,
             stats: ContactStats::EMPTY,
-            energy: Energy::default(),
+            energy: if books { Energy::default() } else { Energy::UNKEPT },
             drift,
             block_results: Vec::new(),
             index_by_id: Vec::new(),
@@ -694,6 +757,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             solver.params.skin,
         );
         solver.particles.permute(&order);
+        drop(order);
         solver.index_by_id = index_by_id(&solver.particles.id)?;
         solver.rebuild()?;
         solver.check_overlaps()?;
@@ -959,16 +1023,16 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         for x in &mut self.particles.position {
             *x = self.domain.wrap(*x);
         }
-        self.list
-            .build(&self.domain, &self.particles.position, &self.particles.radius)?;
+        let (x, r) = (&self.particles.position, &self.particles.radius);
         if core::mem::size_of::<L::State>() == 0 {
             // A law without state (Kelvin-Voigt's `()`) has nothing to carry over: every state
-            // is the default, and a `Vec` of a zero-sized type holds no memory. The previous
-            // list is then dropped rather than kept for the next carry-over.
+            // is the default, and a `Vec` of a zero-sized type holds no memory. No previous
+            // list is kept then: the new one is built in the old one's place.
+            self.list.build_in_place(&self.domain, x, r)?;
             self.states.clear();
             self.states.resize(self.list.pairs().len(), L::State::default());
-            self.list.release_previous();
         } else {
+            self.list.build(&self.domain, x, r)?;
             carry_over(
                 self.list.previous(),
                 &self.states,
@@ -991,9 +1055,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let g = self.params.gravity;
         let auto_step = matches!(self.params.time_step, TimeStep::Auto { .. });
         macro_rules! pass {
-            ($r:literal) => {
+            ($r:literal, $f:ty) => {
                 parallel::force_pass(
-                    &PairInputs::<L, $r> {
+                    &PairInputs::<L, $r, $f> {
                         law: &self.law,
                         step: &step,
                         integrator: self.params.integrator,
@@ -1004,6 +1068,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                         inv_mass: &p.inv_mass,
                         auto_step,
                         strain_rate: self.strain_rate,
+                        sum: core::marker::PhantomData,
                     },
                     self.list.pairs(),
                     &mut self.states,
@@ -1019,10 +1084,22 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 )
             };
         }
+        // What the sums keep: with the books, the driving part only for a law that has one.
+        macro_rules! sums {
+            ($r:literal) => {
+                if !self.params.energy_books {
+                    pass!($r, parallel::TotalForce)
+                } else if self.law.has_driving() {
+                    pass!($r, parallel::PairForce)
+                } else {
+                    pass!($r, parallel::DampedForce)
+                }
+            };
+        }
         if self.law.reads_effective_radius() {
-            pass!(true);
+            sums!(true);
         } else {
-            pass!(false);
+            sums!(false);
         }
         let mut stats = ContactStats::EMPTY;
         for &(s, failure) in &self.block_results {
@@ -1070,7 +1147,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 // The sphere is particle i of the contact: it feels -F n, the wall +F n.
                 let fv = f.total * geo.normal;
                 p.force[q] -= fv;
-                self.damping_force[q] -= f.damping * geo.normal;
+                if let Some(d) = self.damping_force.get_mut(q) {
+                    *d -= f.damping * geo.normal;
+                }
                 if let Some(g) = self.driving_force.get_mut(q) {
                     *g += f.driving * geo.normal;
                 }
@@ -1096,6 +1175,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         if let Some(mut failure) = failure {
             failure.stable_dt = failure.stable_dt.min(self.packing_bound().dt);
             return Err(failure.into());
+        }
+        if !self.params.energy_books {
+            stats.unkept();
         }
         self.stats = stats;
         Ok(())

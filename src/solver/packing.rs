@@ -541,7 +541,7 @@ impl PackingSpec {
             sweeps += 1;
             let pairs = list.pairs();
             let mut worst = 0.0f64;
-            for ((&i, &j), &image) in pairs.i().iter().zip(pairs.j()).zip(pairs.images()) {
+            for crate::neighbour::Pair { i, j, image } in pairs.iter() {
                 let (i, j) = (i as usize, j as usize);
                 let (ri, rj) = (radii[i], radii[j]);
                 let d = x[j] + domain.shift(image) - x[i];
@@ -607,7 +607,7 @@ impl PackingSpec {
 fn max_overlap(domain: &Domain, list: &VerletList, x: &[DVec3], radii: &[f64], periodic: [bool; 3]) -> f64 {
     let pairs = list.pairs();
     let mut worst = 0.0f64;
-    for ((&i, &j), &image) in pairs.i().iter().zip(pairs.j()).zip(pairs.images()) {
+    for crate::neighbour::Pair { i, j, image } in pairs.iter() {
         let (i, j) = (i as usize, j as usize);
         let d = x[j] + domain.shift(image) - x[i];
         let u = radii[i] + radii[j] - d.length();

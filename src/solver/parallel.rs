@@ -131,9 +131,48 @@ pub(crate) fn end_step(
     sum_in_order(&terms)
 }
 
-/// What a contact puts into the per-particle sums: its unit normal (from `i` to `j`) and the
-/// scalar total, dashpot and driving parts of its force ([`crate::law::ContactForce`]). The
-/// force on `j` is `total n`, its dashpot part `damping n`, its driving part `-driving n`.
+/// What a contact puts into the per-particle sums, as the force pass keeps it for a pair
+/// crossing blocks: built from the pair's unit normal `n` (from `i` to `j`) and the scalar
+/// total, dashpot and driving parts of its force ([`crate::law::ContactForce`]). The force on
+/// `j` is `total n`, its dashpot part `damping n`, its driving part `-driving n`; each
+/// representation keeps only the parts its sums take, so that a pass without them neither
+/// stores nor sums them.
+pub(crate) trait PairSum: Copy + Default + Send + Sync {
+    /// Whether the pass keeps the books' contact sums (the pair's dissipation, stored energy,
+    /// virials) and the per-particle dashpot forces: [`SolverParams::energy_books`](super::SolverParams::energy_books).
+    const BOOKS: bool;
+
+    /// The pair's contribution from its unit normal and force parts.
+    fn new(normal: DVec3, total: f64, damping: f64, driving: f64) -> Self;
+
+    /// The force on `j`: the total, its dashpot part and its driving part, `None` for a part
+    /// not kept or zero (it adds nothing then: only the sign of a zero sum could tell).
+    fn on_j(&self) -> (DVec3, Option<DVec3>, Option<DVec3>);
+
+    /// The crossing pairs' buffer of this representation in `values` (emptied and retyped
+    /// if it held another).
+    fn buffer(values: &mut Values) -> &mut Vec<Self>;
+
+    /// Adds this pair's force on one of its particles to `acc` (total, dashpot, driving
+    /// sums): to `j`'s with `into_j`, subtracted from `i`'s without.
+    #[inline(always)]
+    fn add_to(&self, acc: &mut [DVec3; 3], into_j: bool) {
+        let (f, d, g) = self.on_j();
+        if into_j {
+            acc[0] += f
+        } else {
+            acc[0] -= f
+        }
+        if let Some(d) = d {
+            if into_j { acc[1] += d } else { acc[1] -= d }
+        }
+        if let Some(g) = g {
+            if into_j { acc[2] += g } else { acc[2] -= g }
+        }
+    }
+}
+
+/// Every part of the force: for laws with a driving force, with the books (48 bytes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct PairForce {
     /// The unit normal from `i` to `j`.
@@ -146,26 +185,120 @@ pub(crate) struct PairForce {
     pub driving: f64,
 }
 
-impl PairForce {
-    /// Adds this pair's force on one of its particles to `acc` (total, dashpot, driving
-    /// sums): `sign = 1` for `j`, `-1` for `i`. A dashpot or driving part that is zero adds
-    /// nothing (only the sign of a zero sum could tell).
+/// The total and the dashpot part: for laws without a driving force, with the books (40
+/// bytes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct DampedForce {
+    /// The unit normal from `i` to `j`.
+    pub normal: DVec3,
+    /// The total normal force, N (compression positive).
+    pub total: f64,
+    /// Its dashpot part, N.
+    pub damping: f64,
+}
+
+/// The total force on `j`, `total n`, alone: without the books (24 bytes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct TotalForce(pub DVec3);
+
+/// The crossing pairs' forces of the last evaluation, in the representation of the pass
+/// that made it.
+#[derive(Debug, Clone, Default)]
+pub(crate) enum Values {
+    /// No pass yet.
+    #[default]
+    Empty,
+    /// [`PairForce`]s.
+    Full(Vec<PairForce>),
+    /// [`DampedForce`]s.
+    Damped(Vec<DampedForce>),
+    /// [`TotalForce`]s.
+    Total(Vec<TotalForce>),
+}
+
+/// [`PairSum::buffer`]: the variant `$v` of `values`, made so if it is another.
+macro_rules! buffer_of {
+    ($values:expr, $v:ident) => {{
+        if !matches!($values, Values::$v(_)) {
+            *$values = Values::$v(Vec::new());
+        }
+        match $values {
+            Values::$v(b) => b,
+            // Made that variant just above.
+            _ => unreachable!("the buffer was just given this representation"),
+        }
+    }};
+}
+
+impl PairSum for PairForce {
+    const BOOKS: bool = true;
+
     #[inline(always)]
-    fn add_to(&self, acc: &mut [DVec3; 3], into_j: bool) {
-        let f = self.total * self.normal;
-        if into_j {
-            acc[0] += f
-        } else {
-            acc[0] -= f
+    fn new(normal: DVec3, total: f64, damping: f64, driving: f64) -> Self {
+        Self {
+            normal,
+            total,
+            damping,
+            driving,
         }
-        if self.damping != 0.0 {
-            let d = self.damping * self.normal;
-            if into_j { acc[1] += d } else { acc[1] -= d }
+    }
+
+    #[inline(always)]
+    fn on_j(&self) -> (DVec3, Option<DVec3>, Option<DVec3>) {
+        (
+            self.total * self.normal,
+            (self.damping != 0.0).then(|| self.damping * self.normal),
+            (self.driving != 0.0).then(|| -self.driving * self.normal),
+        )
+    }
+
+    fn buffer(values: &mut Values) -> &mut Vec<Self> {
+        buffer_of!(values, Full)
+    }
+}
+
+impl PairSum for DampedForce {
+    const BOOKS: bool = true;
+
+    #[inline(always)]
+    fn new(normal: DVec3, total: f64, damping: f64, driving: f64) -> Self {
+        debug_assert_eq!(driving, 0.0, "a law without driving force returned one");
+        Self {
+            normal,
+            total,
+            damping,
         }
-        if self.driving != 0.0 {
-            let g = -self.driving * self.normal;
-            if into_j { acc[2] += g } else { acc[2] -= g }
-        }
+    }
+
+    #[inline(always)]
+    fn on_j(&self) -> (DVec3, Option<DVec3>, Option<DVec3>) {
+        (
+            self.total * self.normal,
+            (self.damping != 0.0).then(|| self.damping * self.normal),
+            None,
+        )
+    }
+
+    fn buffer(values: &mut Values) -> &mut Vec<Self> {
+        buffer_of!(values, Damped)
+    }
+}
+
+impl PairSum for TotalForce {
+    const BOOKS: bool = false;
+
+    #[inline(always)]
+    fn new(normal: DVec3, total: f64, _damping: f64, _driving: f64) -> Self {
+        Self(total * normal)
+    }
+
+    #[inline(always)]
+    fn on_j(&self) -> (DVec3, Option<DVec3>, Option<DVec3>) {
+        (self.0, None, None)
+    }
+
+    fn buffer(values: &mut Values) -> &mut Vec<Self> {
+        buffer_of!(values, Total)
     }
 }
 
@@ -182,6 +315,8 @@ pub(crate) trait PairEval: Sync {
     type State: Send;
     /// What the evaluation reads of a pair's first particle, read once for all its pairs.
     type First: Copy;
+    /// What a contact puts into the sums.
+    type Force: PairSum;
 
     /// What [`pair`](Self::pair) reads of particle `a` as the first of a pair.
     fn first(&self, a: usize) -> Self::First;
@@ -196,28 +331,30 @@ pub(crate) trait PairEval: Sync {
         image: Image,
         state: &mut Self::State,
         stats: &mut super::ContactStats,
-    ) -> Result<Option<PairForce>, (crate::geometry::Kinematics, crate::stability::Symptom)>;
+    ) -> Result<Option<Self::Force>, (crate::geometry::Kinematics, crate::stability::Symptom)>;
 }
 
 /// The pair list split into fixed blocks of [`CHUNK`](super::CHUNK) particles for the force
 /// pass, rebuilt with the list ([`Blocks::index`]).
 ///
 /// A pair whose `j` lies in a later block than its `i` ("crossing") is evaluated first, its
-/// [`PairForce`] kept in `values`; every other pair is evaluated in its block's walk, which
-/// adds its force to both particles at once. `incoming` lists, per particle, the crossing
-/// pairs that end on it.
+/// force ([`PairSum`]) kept in `values`; every other pair is evaluated in its block's walk,
+/// which adds its force to both particles at once. The neighbours of a particle ascend, so
+/// its crossing pairs are the end of its range of the list. `incoming` lists, per particle,
+/// the crossing pairs that end on it.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Blocks {
-    /// The crossing pairs' indices, block after block, in pair order.
+    /// The crossing pairs' indices in the list, block after block, in pair order (their
+    /// slots).
     crossing: Vec<u32>,
-    /// Per block `b`, its crossing pairs are `crossing[start[b]..start[b + 1]]`.
+    /// Per block `b`, its crossing pairs are the slots `start[b]..start[b + 1]`.
     start: Vec<u32>,
-    /// Per particle `p`, `incoming[in_offsets[p]..in_offsets[p + 1]]` are the positions in
-    /// `crossing` of the crossing pairs with `j = p`, ascending.
+    /// Per particle `p`, `incoming[in_offsets[p]..in_offsets[p + 1]]` are the slots of the
+    /// crossing pairs with `j = p`, ascending.
     in_offsets: Vec<u32>,
     incoming: Vec<u32>,
-    /// The crossing pairs' forces of the last evaluation, parallel to `crossing`.
-    values: Vec<PairForce>,
+    /// The crossing pairs' forces of the last evaluation, by slot.
+    values: Values,
 }
 
 /// `(start, end)` of block `b` of `n` particles.
@@ -225,6 +362,14 @@ pub(crate) struct Blocks {
 fn block(b: usize, n: usize) -> (usize, usize) {
     let s = b * super::CHUNK;
     (s, (s + super::CHUNK).min(n))
+}
+
+/// The first crossing pair of particle `i` of a block ending at particle `e`: its pairs from
+/// there on have `j >= e` (its neighbours ascend).
+#[inline]
+fn crossing_from(offsets: &[u32], j: &[u32], i: usize, e: usize) -> usize {
+    let r = offsets[i] as usize..offsets[i + 1] as usize;
+    r.start + j[r].partition_point(|&jj| (jj as usize) < e)
 }
 
 impl Blocks {
@@ -237,14 +382,13 @@ impl Blocks {
             let (s, e) = block(b, n);
             self.start.push(self.crossing.len() as u32);
             for i in s..e {
-                let r = offsets[i] as usize..offsets[i + 1] as usize;
-                // Neighbours ascend, so the crossing pairs of `i` are a suffix of its range.
-                let own = j[r.clone()].partition_point(|&jj| (jj as usize) < e);
-                self.crossing.extend((r.start + own) as u32..r.end as u32);
+                self.crossing
+                    .extend(crossing_from(offsets, j, i, e) as u32..offsets[i + 1]);
             }
         }
         self.start.push(self.crossing.len() as u32);
-        // The transpose: a counting sort of the crossing pairs on `j`.
+        // The transpose: a counting sort of the crossing pairs on `j`, `in_offsets[p]` the
+        // cursor of `p` while filling (it ends at the start of `p + 1`, shifted back after).
         self.in_offsets.clear();
         self.in_offsets.resize(n + 1, 0);
         for &k in &self.crossing {
@@ -255,24 +399,33 @@ impl Blocks {
         }
         self.incoming.clear();
         self.incoming.resize(self.crossing.len(), 0);
-        let mut next: Vec<u32> = self.in_offsets[..n].to_vec();
         for (slot, &k) in self.crossing.iter().enumerate() {
-            let at = &mut next[j[k as usize] as usize];
+            let at = &mut self.in_offsets[j[k as usize] as usize];
             self.incoming[*at as usize] = slot as u32;
             *at += 1;
         }
-        self.values.clear();
-        self.values.resize(self.crossing.len(), PairForce::default());
+        for p in (1..=n).rev() {
+            self.in_offsets[p] = self.in_offsets[p - 1];
+        }
+        if let Some(first) = self.in_offsets.first_mut() {
+            *first = 0;
+        }
     }
 
     /// Bytes held.
     #[cfg(test)]
     fn bytes(&self) -> usize {
+        let values = match &self.values {
+            Values::Empty => 0,
+            Values::Full(v) => v.capacity() * core::mem::size_of::<PairForce>(),
+            Values::Damped(v) => v.capacity() * core::mem::size_of::<DampedForce>(),
+            Values::Total(v) => v.capacity() * core::mem::size_of::<TotalForce>(),
+        };
         4 * (self.crossing.capacity()
             + self.start.capacity()
             + self.in_offsets.capacity()
             + self.incoming.capacity())
-            + core::mem::size_of::<PairForce>() * self.values.capacity()
+            + values
     }
 }
 
@@ -291,11 +444,21 @@ fn split_lengths<T>(mut s: &mut [T], lengths: impl Iterator<Item = usize>) -> Ve
     parts
 }
 
+/// The parts of `out` (one per block, `nb` blocks, of `n` particles): its chunks, or an empty
+/// part per block for an empty array (a sum not kept).
+fn block_parts(out: &mut [DVec3], nb: usize) -> Vec<&mut [DVec3]> {
+    if out.is_empty() {
+        (0..nb).map(|_| <&mut [DVec3]>::default()).collect()
+    } else {
+        out.chunks_mut(super::CHUNK).collect()
+    }
+}
+
 /// The force pass: evaluates every pair of `pairs` with `eval` (the per-pair `states`
 /// parallel to it) and sums the forces per particle into `out` (total force, starting from
-/// `gravity m_p`; dashpot and driving forces, starting from zero; an empty driving array
-/// takes no sums), one [`BlockResult`] per
-/// block into `results`, in block order.
+/// `gravity m_p`; dashpot and driving forces, starting from zero; an empty dashpot or
+/// driving array takes no sums), one [`BlockResult`] per block into `results`, in block
+/// order.
 ///
 /// The sum of particle `p` takes the pairs ending on it (`j = p`) in pair order, then its own
 /// (`i = p`) in pair order: the order a serial scatter over the sorted pair list adds them
@@ -303,7 +466,7 @@ fn split_lengths<T>(mut s: &mut [T], lengths: impl Iterator<Item = usize>) -> Ve
 /// every block are evaluated (in parallel); then each block starts its particles' sums from
 /// gravity and the crossing pairs ending on them, and walks its particles in order, adding
 /// each of its other pairs' force to `j` (a later particle of the block) and subtracting it
-/// from `i`'s running sum.
+/// from `i`'s running sum, then subtracting its crossing pairs' kept forces.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn force_pass<E: PairEval>(
     eval: &E,
@@ -317,28 +480,39 @@ pub(crate) fn force_pass<E: PairEval>(
 ) {
     let n = mass.len();
     let nb = n.div_ceil(super::CHUNK);
-    let (offsets, pi, pj, images) = (pairs.offsets(), pairs.i(), pairs.j(), pairs.images());
+    let (offsets, pj, images) = (pairs.offsets(), pairs.j(), pairs.images());
     let pair_range = |b: usize| {
         let (s, e) = block(b, n);
         offsets[s] as usize..offsets[e] as usize
     };
     let mut state_parts = split_lengths(states, (0..nb).map(|b| pair_range(b).len()));
-    let start = &blocks.start;
-    let value_parts = split_lengths(
-        &mut blocks.values,
-        (0..nb).map(|b| (start[b + 1] - start[b]) as usize),
-    );
+    let count = blocks.crossing.len();
+    let buffer = E::Force::buffer(&mut blocks.values);
+    if buffer.len() != count {
+        // Every slot is written in the first phase before it is read.
+        buffer.clear();
+        buffer.resize(count, E::Force::default());
+    }
+    let (start, crossing) = (&blocks.start, &blocks.crossing);
+    let value_parts = split_lengths(buffer, (0..nb).map(|b| (start[b + 1] - start[b]) as usize));
     // Phase 1: the crossing pairs.
-    let crossing = &blocks.crossing;
-    let first = |(b, (st, vals)): (usize, (&mut &mut [E::State], &mut [PairForce]))| -> BlockResult {
+    let first = |(b, (st, vals)): (usize, (&mut &mut [E::State], &mut [E::Force]))| -> BlockResult {
         let mut stats = super::ContactStats::EMPTY;
+        let s = block(b, n).0;
         let p0 = pair_range(b).start;
         let slots = &crossing[start[b] as usize..start[b + 1] as usize];
+        // The crossing pairs ascend, so their first particles do: walked along the offsets.
+        let mut i = s;
+        let mut a = eval.first(i);
         for (&k, v) in slots.iter().zip(vals.iter_mut()) {
             let k = k as usize;
-            let state = &mut st[k - p0];
-            let a = eval.first(pi[k] as usize);
-            match eval.pair(&a, pj[k] as usize, images[k], state, &mut stats) {
+            if offsets[i + 1] as usize <= k {
+                while offsets[i + 1] as usize <= k {
+                    i += 1;
+                }
+                a = eval.first(i);
+            }
+            match eval.pair(&a, pj[k] as usize, images[k], &mut st[k - p0], &mut stats) {
                 Ok(f) => *v = f.unwrap_or_default(),
                 Err((kin, symptom)) => return (stats, Some((k, kin, symptom))),
             }
@@ -360,12 +534,13 @@ pub(crate) fn force_pass<E: PairEval>(
         .map(first)
         .collect();
     // Phase 2: each block's sums.
-    let (values, in_offsets, incoming) = (&blocks.values, &blocks.in_offsets, &blocks.incoming);
+    let values: &[E::Force] = E::Force::buffer(&mut blocks.values);
+    let (start, in_offsets, incoming) = (&blocks.start, &blocks.in_offsets, &blocks.incoming);
     let second = |(b, (st, o)): BlockWork<'_, E::State>| -> BlockResult {
         let (s, e) = block(b, n);
         let [force, damping, driving] = o;
-        // No driving forces kept (no law has them): their sums stay in registers, unstored.
-        let keep_driving = !driving.is_empty();
+        // An empty array takes no sums: they stay in registers, unstored.
+        let (keep_damping, keep_driving) = (!damping.is_empty(), !driving.is_empty());
         for q in 0..e - s {
             let p = s + q;
             let mut acc = [gravity * mass[p], DVec3::ZERO, DVec3::ZERO];
@@ -373,7 +548,9 @@ pub(crate) fn force_pass<E: PairEval>(
                 values[slot as usize].add_to(&mut acc, true);
             }
             force[q] = acc[0];
-            damping[q] = acc[1];
+            if keep_damping {
+                damping[q] = acc[1];
+            }
             if keep_driving {
                 driving[q] = acc[2];
             }
@@ -385,39 +562,51 @@ pub(crate) fn force_pass<E: PairEval>(
             let q = i - s;
             let mut acc = [
                 force[q],
-                damping[q],
+                if keep_damping { damping[q] } else { DVec3::ZERO },
                 if keep_driving { driving[q] } else { DVec3::ZERO },
             ];
+            let end = offsets[i + 1] as usize;
             let a = eval.first(i);
-            for k in offsets[i] as usize..offsets[i + 1] as usize {
+            let mut k = offsets[i] as usize;
+            while k < end {
                 let jj = pj[k] as usize;
                 if jj >= e {
-                    values[slot].add_to(&mut acc, false);
-                    slot += 1;
-                    continue;
+                    // The crossing pairs, which end the range.
+                    break;
                 }
-                match eval.pair(&a, jj, images[k], &mut st[k - p0], &mut stats) {
+                let pair = k;
+                k += 1;
+                match eval.pair(&a, jj, images[pair], &mut st[pair - p0], &mut stats) {
                     Ok(Some(f)) => {
-                        let t = f.total * f.normal;
+                        let (t, d, g) = f.on_j();
                         force[jj - s] += t;
                         acc[0] -= t;
-                        if f.damping != 0.0 {
-                            let d = f.damping * f.normal;
+                        if let Some(d) = d
+                            && keep_damping
+                        {
                             damping[jj - s] += d;
                             acc[1] -= d;
                         }
-                        if f.driving != 0.0 && keep_driving {
-                            let g = -f.driving * f.normal;
+                        if let Some(g) = g
+                            && keep_driving
+                        {
                             driving[jj - s] += g;
                             acc[2] -= g;
                         }
                     }
                     Ok(None) => {}
-                    Err((kin, symptom)) => return (stats, Some((k, kin, symptom))),
+                    Err((kin, symptom)) => return (stats, Some((pair, kin, symptom))),
                 }
             }
+            // Its crossing pairs: their forces as the first phase kept them.
+            for v in &values[slot..slot + (end - k)] {
+                v.add_to(&mut acc, false);
+            }
+            slot += end - k;
             force[q] = acc[0];
-            damping[q] = acc[1];
+            if keep_damping {
+                damping[q] = acc[1];
+            }
             if keep_driving {
                 driving[q] = acc[2];
             }
@@ -425,17 +614,13 @@ pub(crate) fn force_pass<E: PairEval>(
         (stats, None)
     };
     let [force, damping, driving] = out;
-    // An empty `driving` (no law has a driving force) gives every block an empty part.
-    let driving_parts: Vec<&mut [DVec3]> = if driving.is_empty() {
-        (0..nb).map(|_| <&mut [DVec3]>::default()).collect()
-    } else {
-        driving.chunks_mut(super::CHUNK).collect()
-    };
+    let damping_parts = block_parts(damping, nb);
+    let driving_parts = block_parts(driving, nb);
     #[cfg(feature = "parallel")]
     state_parts
         .into_par_iter()
         .zip(force.par_chunks_mut(super::CHUNK))
-        .zip(damping.par_chunks_mut(super::CHUNK))
+        .zip(damping_parts)
         .zip(driving_parts)
         .map(|(((st, f), d), g)| (st, [f, d, g]))
         .enumerate()
@@ -448,7 +633,7 @@ pub(crate) fn force_pass<E: PairEval>(
             state_parts
                 .into_iter()
                 .zip(force.chunks_mut(super::CHUNK))
-                .zip(damping.chunks_mut(super::CHUNK))
+                .zip(damping_parts)
                 .zip(driving_parts)
                 .map(|(((st, f), d), g)| (st, [f, d, g]))
                 .enumerate()
@@ -456,7 +641,7 @@ pub(crate) fn force_pass<E: PairEval>(
         );
     }
     // Each block: its crossing pairs' statistics first, then its own; the first failure by
-    // pair index (the crossing pairs of a block follow its own in the list).
+    // pair index.
     for (r, (c, c_fail)) in results.iter_mut().zip(crossing_results) {
         let mut stats = c;
         stats.add(&r.0);
@@ -494,18 +679,32 @@ mod tests {
         let list = PairList::from_pairs(n, &pairs).unwrap();
         let mut blocks = Blocks::default();
         blocks.index(n, &list);
-        let expected: Vec<u32> = (0..list.len() as u32)
-            .filter(|&k| list.j()[k as usize] as usize / c > list.i()[k as usize] as usize / c)
+        let expected: Vec<u32> = list
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.j as usize / c > p.i as usize / c)
+            .map(|(k, _)| k as u32)
             .collect();
         assert_eq!(blocks.crossing, expected);
         assert_eq!(blocks.start.len(), n.div_ceil(c) + 1);
+        // Block b's slots are its crossing pairs.
+        for b in 0..n.div_ceil(c) {
+            let in_block = expected
+                .iter()
+                .filter(|&&k| list.first(k as usize) as usize / c == b)
+                .count();
+            assert_eq!((blocks.start[b + 1] - blocks.start[b]) as usize, in_block);
+        }
+        let mut seen = vec![false; expected.len()];
         for p in 0..n {
             let slots = &blocks.incoming[blocks.in_offsets[p] as usize..blocks.in_offsets[p + 1] as usize];
             assert!(slots.windows(2).all(|w| w[0] < w[1]));
             for &s in slots {
-                assert_eq!(list.j()[blocks.crossing[s as usize] as usize] as usize, p);
+                assert_eq!(list.j()[expected[s as usize] as usize] as usize, p);
+                seen[s as usize] = true;
             }
         }
+        assert!(seen.iter().all(|&s| s));
         assert_eq!(blocks.in_offsets[n] as usize, expected.len());
         assert!(blocks.bytes() > 0);
     }

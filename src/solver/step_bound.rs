@@ -145,10 +145,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let mut rate_spring = false;
         let p = &self.particles;
         let pairs = self.list.pairs();
-        let (pi, pj, images) = (pairs.i(), pairs.j(), pairs.images());
-        for (k, state) in self.states.iter().enumerate() {
-            let (a, b) = (pi[k] as usize, pj[k] as usize);
-            let xb = p.position[b] + self.domain.shift(images[k]);
+        for (pair, state) in pairs.iter().zip(&self.states) {
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let xb = p.position[b] + self.domain.shift(pair.image);
             let d = xb - p.position[a];
             let (ra, rb) = (p.radius[a], p.radius[b]);
             let dist = d.length();
@@ -169,8 +168,8 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             let f = self.law.evaluate(&kin, &mut probe, step);
             rate_spring |= f.relaxation_time.is_finite();
             contacts.push(PackingContact {
-                i: pi[k],
-                j: pj[k],
+                i: pair.i,
+                j: pair.j,
                 normal: n,
                 stiffness: f.stiffness,
                 damping: f.damping_coefficient,
