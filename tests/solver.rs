@@ -668,16 +668,10 @@ fn a_run_without_the_books_follows_the_same_bits() {
         assert!(e.elastic.is_nan() && e.dissipated.is_nan() && e.wall_work.is_nan());
         assert!(s.stats().virial.is_nan() && s.mean_stress().is_nan());
     }
-    let with = run(blend.clone(), hot.clone(), particles.clone(), domain, 1);
+    let with = run(blend, hot.clone(), particles.clone(), domain, 1);
     let reference = fingerprint(&with);
     for threads in [1, 2] {
-        let s = run(
-            blend.clone(),
-            without(hot.clone()),
-            particles.clone(),
-            domain,
-            threads,
-        );
+        let s = run(blend, without(hot.clone()), particles.clone(), domain, threads);
         assert!(
             same(&reference, &fingerprint(&s)),
             "blend without books, {threads} threads"

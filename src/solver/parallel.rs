@@ -429,6 +429,10 @@ impl Blocks {
     }
 }
 
+/// What the first phase of [`force_pass`] hands one block: its index, its pairs' states and
+/// its crossing pairs' forces.
+type CrossingWork<'a, 'b, S, F> = (usize, (&'a mut &'b mut [S], &'a mut [F]));
+
 /// What the second phase of [`force_pass`] hands one block: its index, its pairs' states and
 /// its particles' total, dashpot and driving forces.
 type BlockWork<'a, S> = (usize, (&'a mut [S], [&'a mut [DVec3]; 3]));
@@ -496,7 +500,7 @@ pub(crate) fn force_pass<E: PairEval>(
     let (start, crossing) = (&blocks.start, &blocks.crossing);
     let value_parts = split_lengths(buffer, (0..nb).map(|b| (start[b + 1] - start[b]) as usize));
     // Phase 1: the crossing pairs.
-    let first = |(b, (st, vals)): (usize, (&mut &mut [E::State], &mut [E::Force]))| -> BlockResult {
+    let first = |(b, (st, vals)): CrossingWork<'_, '_, E::State, E::Force>| -> BlockResult {
         let mut stats = super::ContactStats::EMPTY;
         let s = block(b, n).0;
         let p0 = pair_range(b).start;
