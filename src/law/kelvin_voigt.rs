@@ -43,6 +43,38 @@ use crate::material::KelvinVoigtParams;
 )]
 pub struct KelvinVoigt {
     params: KelvinVoigtParams,
+    /// The parameters' form, matched once per contact instead of the stiffness and the
+    /// damping in turn.
+    form: Form,
+}
+
+/// The coefficients of [`KelvinVoigt`] as its parameters fix them: a constant stiffness with
+/// each kind of dashpot resolved at construction, the Hertz-linearised one computed per
+/// contact from the parameters (the same expressions as [`KelvinVoigt::coefficients`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Form {
+    /// `k_n` constant, `c_n = m* gamma_n`.
+    PerUnitMass { k: f64, gamma: f64 },
+    /// `k_n` constant, `c_n` constant (also no dashpot: `c_n = 0`).
+    Coefficient { k: f64, c: f64 },
+    /// `k_n` constant, `c_n = 2 xi sqrt(m* k_n)`: `two_xi = 2 xi`.
+    Ratio { k: f64, two_xi: f64 },
+    /// The stiffness depends on the contact.
+    General,
+}
+
+impl Form {
+    fn of(params: &KelvinVoigtParams) -> Self {
+        use crate::material::{Damping, Stiffness};
+        match (params.stiffness, params.damping) {
+            (Stiffness::Constant(k), Damping::PerUnitMass(gamma)) => Self::PerUnitMass { k, gamma },
+            (Stiffness::Constant(k), Damping::Coefficient(c)) => Self::Coefficient { k, c },
+            (Stiffness::Constant(k), Damping::None) => Self::Coefficient { k, c: 0.0 },
+            // `2.0 * xi * s` is `(2.0 * xi) * s`: the product taken once here is the same.
+            (Stiffness::Constant(k), Damping::Ratio(xi)) => Self::Ratio { k, two_xi: 2.0 * xi },
+            (Stiffness::Hertz { .. }, _) => Self::General,
+        }
+    }
 }
 
 impl KelvinVoigt {
@@ -53,7 +85,10 @@ impl KelvinVoigt {
     pub fn new(params: KelvinVoigtParams) -> Result<Self, ParameterError> {
         params.stiffness.validate()?;
         params.damping.validate()?;
-        Ok(Self { params })
+        Ok(Self {
+            params,
+            form: Form::of(&params),
+        })
     }
 
     /// The validated parameters.
@@ -66,8 +101,15 @@ impl KelvinVoigt {
     #[must_use]
     #[inline]
     pub fn coefficients(&self, kin: &Kinematics) -> (f64, f64) {
-        let k = self.params.stiffness.at(kin);
-        (k, self.params.damping.coefficient(k, kin.effective_mass))
+        match self.form {
+            Form::PerUnitMass { k, gamma } => (k, gamma * kin.effective_mass),
+            Form::Coefficient { k, c } => (k, c),
+            Form::Ratio { k, two_xi } => (k, two_xi * (kin.effective_mass * k).sqrt()),
+            Form::General => {
+                let k = self.params.stiffness.at(kin);
+                (k, self.params.damping.coefficient(k, kin.effective_mass))
+            }
+        }
     }
 }
 

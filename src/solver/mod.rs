@@ -487,9 +487,11 @@ pub struct Solver<L: ContactModel, W: ContactModel = L> {
 
 /// What one chunk of the pair loop needs to read. `R`: whether the law reads the effective
 /// radius ([`ContactModel::reads_effective_radius`]); without, the loop leaves it NaN and
-/// saves its three divisions per contact. `F`: what a contact puts into the sums, and
-/// whether the books' sums are kept ([`parallel::PairSum::BOOKS`]).
-struct PairInputs<'a, L, const R: bool, F> {
+/// saves its three divisions per contact. `G`: whether the run has an automatic step or a
+/// straining box (without, the loop tests neither per contact: `auto_step` is then false and
+/// `strain_rate` 0). `F`: what a contact puts into the sums, and whether the books' sums are
+/// kept ([`parallel::PairSum::BOOKS`]).
+struct PairInputs<'a, L, const R: bool, const G: bool, F> {
     law: &'a L,
     step: &'a Step,
     integrator: Integrator,
@@ -504,7 +506,9 @@ struct PairInputs<'a, L, const R: bool, F> {
     sum: core::marker::PhantomData<F>,
 }
 
-impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval for PairInputs<'_, L, R, F> {
+impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parallel::PairEval
+    for PairInputs<'_, L, R, G, F>
+{
     type State = L::State;
     /// Position, velocity, radius and inverse mass.
     type First = (DVec3, DVec3, f64, f64);
@@ -543,11 +547,13 @@ impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval fo
             *state = L::State::default();
             return Ok(None);
         }
-        let n = if dist > 0.0 { d / dist } else { DVec3::X };
-        let relative = if self.strain_rate == 0.0 {
-            self.v[b] - va
-        } else {
+        // The coincident spheres' normal out of line, so that the division is a branch
+        // taken, not a select computed every time.
+        let n = if dist > 0.0 { d / dist } else { coincident_normal() };
+        let relative = if G && self.strain_rate != 0.0 {
             (self.v[b] - va) + self.strain_rate * d
+        } else {
+            self.v[b] - va
         };
         let kin = Kinematics {
             overlap: reach - dist,
@@ -560,12 +566,17 @@ impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval fo
                 f64::NAN
             },
             effective_mass: 1.0 / (inv_ma + self.inv_mass[b]),
-            min_radius: ra.min(rb),
+            // `ra.min(rb)` for the radii the solver validated (finite, > 0): one `minsd`,
+            // without `min`'s NaN case.
+            min_radius: if rb < ra { rb } else { ra },
         };
         let f = self.law.evaluate(&kin, state, self.step);
         // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
         // here because a law given a NaN velocity may well return a finite force.
-        if !(f.total.is_finite() && kin.overlap <= kin.min_radius && kin.normal_velocity.is_finite()) {
+        // `total` and the velocity both finite: `x * 0` is a zero for a finite `x`, NaN for
+        // an infinity or a NaN, and so is the sum of two of them.
+        let finite = f.total * 0.0 + kin.normal_velocity * 0.0 == 0.0;
+        if !(finite && kin.overlap <= kin.min_radius) {
             // The report carries the whole kinematics.
             let kin = Kinematics {
                 effective_radius: crate::geometry::effective(ra, rb),
@@ -579,7 +590,7 @@ impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval fo
             return Err((kin, symptom));
         }
         s.contacts += 1;
-        if self.auto_step {
+        if G && self.auto_step {
             s.critical_step = s
                 .critical_step
                 .min(contact_critical_step(self.law, self.integrator, &kin, &f));
@@ -610,6 +621,13 @@ impl<L: ContactModel, const R: bool, F: parallel::PairSum> parallel::PairEval fo
         }
         Ok(Some(F::new(n, f.total, f.damping, f.driving)))
     }
+}
+
+/// The normal of two coincident spheres (`+x`), out of line: the pair loop's rare case.
+#[cold]
+#[inline(never)]
+fn coincident_normal() -> DVec3 {
+    DVec3::X
 }
 
 impl<L: ContactModel> Solver<L> {
@@ -1055,9 +1073,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let g = self.params.gravity;
         let auto_step = matches!(self.params.time_step, TimeStep::Auto { .. });
         macro_rules! pass {
-            ($r:literal, $f:ty) => {
+            ($r:literal, $g:literal, $f:ty) => {
                 parallel::force_pass(
-                    &PairInputs::<L, $r, $f> {
+                    &PairInputs::<L, $r, $g, $f> {
                         law: &self.law,
                         step: &step,
                         integrator: self.params.integrator,
@@ -1084,15 +1102,27 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 )
             };
         }
+        // The per-contact tests of the automatic step and the box's strain only where either
+        // is on.
+        let general = auto_step || self.strain_rate != 0.0;
+        macro_rules! tests {
+            ($r:literal, $f:ty) => {
+                if general {
+                    pass!($r, true, $f)
+                } else {
+                    pass!($r, false, $f)
+                }
+            };
+        }
         // What the sums keep: with the books, the driving part only for a law that has one.
         macro_rules! sums {
             ($r:literal) => {
                 if !self.params.energy_books {
-                    pass!($r, parallel::TotalForce)
+                    tests!($r, parallel::TotalForce)
                 } else if self.law.has_driving() {
-                    pass!($r, parallel::PairForce)
+                    tests!($r, parallel::PairForce)
                 } else {
-                    pass!($r, parallel::DampedForce)
+                    tests!($r, parallel::DampedForce)
                 }
             };
         }
