@@ -140,7 +140,7 @@ impl ContactModel for KelvinVoigt {
         let mut damping = c * kin.normal_velocity;
         if self.params.no_tension {
             // The spring never pulls while u > 0, so only the dashpot can make the sum negative.
-            damping = damping.max(-elastic);
+            damping = clip(damping, elastic);
         }
         ContactForce {
             total: elastic + damping,
@@ -166,6 +166,18 @@ impl ContactModel for KelvinVoigt {
             return 0.0;
         }
         k + c / step.dt()
+    }
+}
+
+/// `damping.max(-elastic)` as the compiled `max` has it (`-elastic` where `damping` is NaN,
+/// `damping` where only `elastic` is, `damping` of two equal zeros), with one comparison on
+/// the usual path instead of `max`'s NaN blend.
+#[inline(always)]
+fn clip(damping: f64, elastic: f64) -> f64 {
+    if damping >= -elastic || (elastic.is_nan() && !damping.is_nan()) {
+        damping
+    } else {
+        -elastic
     }
 }
 

@@ -520,6 +520,17 @@ impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parall
     }
 
     #[inline(always)]
+    fn local(&self) -> Self {
+        let n = self.x.len();
+        Self {
+            v: &self.v[..n],
+            radius: &self.radius[..n],
+            inv_mass: &self.inv_mass[..n],
+            ..*self
+        }
+    }
+
+    #[inline(always)]
     fn pair(
         &self,
         &(xa, va, ra, inv_ma): &Self::First,

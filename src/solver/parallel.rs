@@ -321,6 +321,13 @@ pub(crate) trait PairEval: Sync {
     /// What [`pair`](Self::pair) reads of particle `a` as the first of a pair.
     fn first(&self, a: usize) -> Self::First;
 
+    /// The same evaluation, its per-particle arrays cut to one length, taken once per block:
+    /// a loop through it tests a particle index against that length once, not once per
+    /// array.
+    fn local(&self) -> Self
+    where
+        Self: Sized;
+
     /// Evaluates the listed pair `(a, b)` (`first` read of `a`) with `image` and its
     /// `state`, adding it to `stats`: `Ok(None)` when the spheres do not touch (the state is
     /// then reset), `Ok(Some)` for a contact, `Err` for a blow-up.
@@ -501,6 +508,7 @@ pub(crate) fn force_pass<E: PairEval>(
     let value_parts = split_lengths(buffer, (0..nb).map(|b| (start[b + 1] - start[b]) as usize));
     // Phase 1: the crossing pairs.
     let first = |(b, (st, vals)): CrossingWork<'_, '_, E::State, E::Force>| -> BlockResult {
+        let eval = &eval.local();
         let mut stats = super::ContactStats::EMPTY;
         let s = block(b, n).0;
         let p0 = pair_range(b).start;
@@ -559,8 +567,14 @@ pub(crate) fn force_pass<E: PairEval>(
                 driving[q] = acc[2];
             }
         }
+        let eval = &eval.local();
         let mut stats = super::ContactStats::EMPTY;
-        let p0 = pair_range(b).start;
+        let range = pair_range(b);
+        let p0 = range.start;
+        // The block's pairs, their states and images cut to one length: one index test per
+        // pair for the three.
+        let pj = &pj[range.clone()];
+        let (images, st) = (&images[range][..pj.len()], &mut st[..pj.len()]);
         let mut slot = start[b] as usize;
         for i in s..e {
             let q = i - s;
@@ -573,14 +587,14 @@ pub(crate) fn force_pass<E: PairEval>(
             let a = eval.first(i);
             let mut k = offsets[i] as usize;
             while k < end {
-                let jj = pj[k] as usize;
+                let pair = k;
+                let jj = pj[pair - p0] as usize;
                 if jj >= e {
                     // The crossing pairs, which end the range.
                     break;
                 }
-                let pair = k;
                 k += 1;
-                match eval.pair(&a, jj, images[pair], &mut st[pair - p0], &mut stats) {
+                match eval.pair(&a, jj, images[pair - p0], &mut st[pair - p0], &mut stats) {
                     Ok(Some(f)) => {
                         let (t, d, g) = f.on_j();
                         force[jj - s] += t;
