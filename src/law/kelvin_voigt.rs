@@ -101,6 +101,10 @@ impl KelvinVoigt {
     #[must_use]
     #[inline]
     pub fn coefficients(&self, kin: &Kinematics) -> (f64, f64) {
+        // The packing run's form first, with one test rather than a jump table.
+        if let Form::PerUnitMass { k, gamma } = self.form {
+            return (k, gamma * kin.effective_mass);
+        }
         match self.form {
             Form::PerUnitMass { k, gamma } => (k, gamma * kin.effective_mass),
             Form::Coefficient { k, c } => (k, c),

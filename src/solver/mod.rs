@@ -506,6 +506,34 @@ struct PairInputs<'a, L, const R: bool, const G: bool, F> {
     sum: core::marker::PhantomData<F>,
 }
 
+impl<L, const R: bool, const G: bool, F> PairInputs<'_, L, R, G, F> {
+    /// The velocity of `b` relative to the first particle's `va` at separation `d`, the box's
+    /// affine part included.
+    #[inline(always)]
+    fn relative(&self, b: usize, va: DVec3, d: DVec3) -> DVec3 {
+        if G && self.strain_rate != 0.0 {
+            (self.v[b] - va) + self.strain_rate * d
+        } else {
+            self.v[b] - va
+        }
+    }
+}
+
+/// The report of a pair at a NaN distance (`overlap` NaN), as the pair loop's check after
+/// the law would make it: the normal `+x` (no positive distance), the kinematics not finite.
+#[cold]
+#[inline(never)]
+fn nan_distance(overlap: f64, relative: DVec3, ra: f64, rb: f64, m_eff: f64) -> (Kinematics, Symptom) {
+    let kin = Kinematics {
+        overlap,
+        normal_velocity: -relative.dot(DVec3::X),
+        effective_radius: crate::geometry::effective(ra, rb),
+        effective_mass: m_eff,
+        min_radius: if rb < ra { rb } else { ra },
+    };
+    (kin, Symptom::NonFinite)
+}
+
 impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parallel::PairEval
     for PairInputs<'_, L, R, G, F>
 {
@@ -553,21 +581,24 @@ impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parall
             return Ok(None);
         }
         let dist = dist2.sqrt();
-        if dist >= reach {
-            // sqrt rounded up to the contact distance: not touching after all.
-            *state = L::State::default();
-            return Ok(None);
+        let overlap = reach - dist;
+        if !(overlap > 0.0) {
+            if overlap <= 0.0 {
+                // sqrt rounded up to the contact distance: not touching after all.
+                *state = L::State::default();
+                return Ok(None);
+            }
+            // A NaN distance, reported as the law's check below would (without the law's
+            // evaluation): the contact's test `overlap > 0` is then known true below.
+            let m_eff = 1.0 / (inv_ma + self.inv_mass[b]);
+            return Err(nan_distance(overlap, self.relative(b, va, d), ra, rb, m_eff));
         }
         // The coincident spheres' normal out of line, so that the division is a branch
         // taken, not a select computed every time.
         let n = if dist > 0.0 { d / dist } else { coincident_normal() };
-        let relative = if G && self.strain_rate != 0.0 {
-            (self.v[b] - va) + self.strain_rate * d
-        } else {
-            self.v[b] - va
-        };
+        let relative = self.relative(b, va, d);
         let kin = Kinematics {
-            overlap: reach - dist,
+            overlap,
             normal_velocity: -relative.dot(n),
             // The same expressions as `Kinematics::new`, so a pair run here and through
             // `pair::dynamic` agree bit for bit.

@@ -551,12 +551,16 @@ pub(crate) fn force_pass<E: PairEval>(
     let second = |(b, (st, o)): BlockWork<'_, E::State>| -> BlockResult {
         let (s, e) = block(b, n);
         let [force, damping, driving] = o;
-        // An empty array takes no sums: they stay in registers, unstored.
-        let (keep_damping, keep_driving) = (!damping.is_empty(), !driving.is_empty());
+        // The block's particles' arrays, indexed from 0: no index tests in the walks.
+        let force = &mut force[..e - s];
+        let (mass, in_offsets) = (&mass[s..e], &in_offsets[s..=e]);
+        // An empty array takes no sums: they stay in registers, unstored (without the books
+        // both are empty).
+        let keep_damping = E::Force::BOOKS && !damping.is_empty();
+        let keep_driving = E::Force::BOOKS && !driving.is_empty();
         for q in 0..e - s {
-            let p = s + q;
-            let mut acc = [gravity * mass[p], DVec3::ZERO, DVec3::ZERO];
-            for &slot in &incoming[in_offsets[p] as usize..in_offsets[p + 1] as usize] {
+            let mut acc = [gravity * mass[q], DVec3::ZERO, DVec3::ZERO];
+            for &slot in &incoming[in_offsets[q] as usize..in_offsets[q + 1] as usize] {
                 values[slot as usize].add_to(&mut acc, true);
             }
             force[q] = acc[0];
@@ -576,6 +580,7 @@ pub(crate) fn force_pass<E: PairEval>(
         let pj = &pj[range.clone()];
         let (images, st) = (&images[range][..pj.len()], &mut st[..pj.len()]);
         let mut slot = start[b] as usize;
+        let offsets = &offsets[s..=e];
         for i in s..e {
             let q = i - s;
             let mut acc = [
@@ -583,9 +588,9 @@ pub(crate) fn force_pass<E: PairEval>(
                 if keep_damping { damping[q] } else { DVec3::ZERO },
                 if keep_driving { driving[q] } else { DVec3::ZERO },
             ];
-            let end = offsets[i + 1] as usize;
+            let end = offsets[q + 1] as usize;
             let a = eval.first(i);
-            let mut k = offsets[i] as usize;
+            let mut k = offsets[q] as usize;
             while k < end {
                 let pair = k;
                 let jj = pj[pair - p0] as usize;
