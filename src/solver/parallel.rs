@@ -511,7 +511,11 @@ pub(crate) fn force_pass<E: PairEval>(
         let eval = &eval.local();
         let mut stats = super::ContactStats::EMPTY;
         let s = block(b, n).0;
-        let p0 = pair_range(b).start;
+        let range = pair_range(b);
+        let p0 = range.start;
+        // As in the second phase: one index test per pair for the three.
+        let pj = &pj[range.clone()];
+        let (images, st) = (&images[range][..pj.len()], &mut st[..pj.len()]);
         let slots = &crossing[start[b] as usize..start[b + 1] as usize];
         // The crossing pairs ascend, so their first particles do: walked along the offsets.
         let mut i = s;
@@ -524,7 +528,13 @@ pub(crate) fn force_pass<E: PairEval>(
                 }
                 a = eval.first(i);
             }
-            match eval.pair(&a, pj[k] as usize, images[k], &mut st[k - p0], &mut stats) {
+            match eval.pair(
+                &a,
+                pj[k - p0] as usize,
+                images[k - p0],
+                &mut st[k - p0],
+                &mut stats,
+            ) {
                 Ok(f) => *v = f.unwrap_or_default(),
                 Err((kin, symptom)) => return (stats, Some((k, kin, symptom))),
             }
