@@ -558,6 +558,8 @@ impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parall
         }
     }
 
+    // `!(overlap > 0.0)` is meant: it holds for a NaN overlap too, which is then told apart.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     #[inline(always)]
     fn pair(
         &self,
