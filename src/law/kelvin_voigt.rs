@@ -101,7 +101,8 @@ impl KelvinVoigt {
     #[must_use]
     #[inline]
     pub fn coefficients(&self, kin: &Kinematics) -> (f64, f64) {
-        // The packing run's form first, with one test rather than a jump table.
+        // The packing run's form first (LLVM merges the test into the match's jump table
+        // all the same; kept as measured).
         if let Form::PerUnitMass { k, gamma } = self.form {
             return (k, gamma * kin.effective_mass);
         }
