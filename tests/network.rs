@@ -482,3 +482,105 @@ fn the_regularisation_changes_results_by_less_than_1e_4() {
     assert!(moved < 1e-12, "the rattler moved {moved:e} of the box");
     assert!(base.3 > 10.0, "coordination {}", base.3);
 }
+
+/// The quasi-static solver runs a law without its elastic-rate dashpot
+/// (`ContactModel::quasi_static`): a free pair whose sintering law has one
+/// (`elastic_damping` a ratio of 0.7, set by the mass) takes the same steps over 10 minutes
+/// of sintering to the same positions, bit for bit, as the same law without it.
+#[test]
+fn the_elastic_rate_dashpot_does_not_enter_the_quasi_static_model() {
+    let damped = Sintering::new(SinteringParams {
+        elastic_damping: Damping::Ratio(0.7),
+        ..*sintering().params()
+    })
+    .unwrap();
+    assert_eq!(damped.quasi_static(), sintering());
+    let run = |law: Sintering| {
+        let u0 = start_overlap(R, R);
+        let x = vec![DVec3::ZERO, DVec3::new(2.0 * R - u0, 0.0, 0.0)];
+        let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+        let params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+        let mut net = NetworkSolver::new(law, wall_law(), p, Domain::unbounded(), vec![], params).unwrap();
+        net.step_until(600.0).unwrap();
+        assert_eq!(net.law().params().elastic_damping, Damping::None);
+        (net.time(), net.particles().position.clone(), overlap(&net))
+    };
+    let (with, without) = (run(damped), run(sintering()));
+    assert_eq!(with, without);
+    // The neck grew (the runs are not trivially equal).
+    assert!(with.2 > 1.5 * start_overlap(R, R), "overlap {:e}", with.2);
+}
+
+/// A sphere pushed onto another closes inside a step: the pair enters that step's contact
+/// set (`docs/network.md`, *Contacts that close*). Along z: sphere A on a fixed floor, sphere B
+/// 1 nm above it, pushed at `v` by a wall moving down; both walls are stiff springs (a
+/// Maxwell law of `eta` far beyond the run) that start carrying no force. In the step in which
+/// the gap closes the new neck already carries its force, the sintering force pulling the
+/// spheres together (about `-F_s(0)`), held by the two wall springs in tension: the pair's
+/// force equals the force of the moving wall on B and of the floor on A. (Before this rule
+/// the pair carried nothing in the step it closed.)
+#[test]
+fn a_pair_that_closes_inside_a_step_carries_its_force_in_it() {
+    let (u_wall, gap, v) = (1e-9, 1e-9, 1e-9);
+    let x = vec![
+        DVec3::new(0.0, 0.0, R - u_wall),
+        DVec3::new(0.0, 0.0, 3.0 * R - u_wall + gap),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+    let area = 4.0 * R * R;
+    let walls = vec![
+        Wall::new(DVec3::ZERO, DVec3::Z, WallMotion::Fixed, area).unwrap(),
+        Wall::new(
+            DVec3::new(0.0, 0.0, 4.0 * R - 2.0 * u_wall + gap),
+            -DVec3::Z,
+            WallMotion::Velocity(v),
+            area,
+        )
+        .unwrap(),
+    ];
+    let spring = Maxwell::new(MaxwellParams {
+        stiffness: Stiffness::Constant(1e6),
+        viscosity: 1e30,
+        scheme: MaxwellScheme::Exponential,
+        elastic_damping: Damping::None,
+    })
+    .unwrap();
+    let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    params.max_step = Some(0.05);
+    let mut net = NetworkSolver::new(sintering(), spring, p, Domain::unbounded(), walls, params).unwrap();
+    let f_s = {
+        let law = sintering();
+        law.driving_force(
+            0.0,
+            law.sintering_radius(&Kinematics::new(0.0, 0.0, R, R, 1.0, 1.0)),
+        )
+    };
+    while overlap(&net) <= 0.0 {
+        assert!(net.pair_forces()[0] == 0.0);
+        net.step().unwrap();
+        assert!(net.time() < 10.0, "the gap did not close");
+    }
+    let report = |net: &NetworkSolver<Sintering, Maxwell>| {
+        let (f, walls) = (net.pair_forces()[0], net.walls());
+        println!(
+            "t = {:e} s: overlap {:e} m, pair {f:e} N, walls {:e} {:e} N, F_s(0) {f_s:e} N",
+            net.time(),
+            overlap(net),
+            walls[0].force().z,
+            walls[1].force().z
+        );
+        (f, walls[0].force().z, walls[1].force().z)
+    };
+    // The step in which it closed: the neck carries its force already (the walls' force on
+    // the spheres, `-(force on the wall)`, is the pair's: the floor's along -z, the punch's
+    // along +z).
+    let (f, floor, punch) = report(&net);
+    assert!(f < -0.5 * f_s, "pair force {f:e} N");
+    assert!((floor / f + 1.0).abs() < 1e-6 && (punch / f - 1.0).abs() < 1e-6);
+    for _ in 0..20 {
+        net.step().unwrap();
+        let (f, floor, punch) = report(&net);
+        assert!((floor / f + 1.0).abs() < 1e-6 && (punch / f - 1.0).abs() < 1e-6);
+        assert!(net.report().residual < 1e-8);
+    }
+}

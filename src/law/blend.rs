@@ -263,6 +263,16 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         (state, if w >= 1.0 { fb } else { mix(w, &fa, &fb) })
     }
 
+    /// Both laws as the quasi-static solver runs them ([`ContactModel::quasi_static`]), the
+    /// ramp unchanged.
+    fn quasi_static(&self) -> Self {
+        Self {
+            first: self.first.quasi_static(),
+            second: self.second.quasi_static(),
+            ramp: self.ramp,
+        }
+    }
+
     fn has_driving(&self) -> bool {
         self.first.has_driving() || self.second.has_driving()
     }

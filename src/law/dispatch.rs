@@ -63,6 +63,18 @@ impl Law {
         }
     }
 
+    /// The law as the quasi-static solver runs it, [`ContactModel::quasi_static`]: the
+    /// Maxwell, sintering and blend laws without their elastic-rate dashpot.
+    #[must_use]
+    pub fn quasi_static(&self) -> Self {
+        match self {
+            Self::KelvinVoigt(law) => Self::KelvinVoigt(law.quasi_static()),
+            Self::Maxwell(law) => Self::Maxwell(law.quasi_static()),
+            Self::Sintering(law) => Self::Sintering(law.quasi_static()),
+            Self::Blend(law) => Self::Blend(law.quasi_static()),
+        }
+    }
+
     /// The law's name, [`ContactModel::name`]: `"kelvin-voigt"`, `"maxwell"`, `"sintering"`
     /// or `"blend"`, as a scene's `[law] kind` spells it.
     #[must_use]

@@ -390,6 +390,17 @@ impl ContactModel for Maxwell {
         "maxwell"
     }
 
+    /// Without the elastic-rate dashpot (`elastic_damping = None`): see
+    /// [`ContactModel::quasi_static`].
+    fn quasi_static(&self) -> Self {
+        Self {
+            params: MaxwellParams {
+                elastic_damping: crate::material::Damping::None,
+                ..self.params
+            },
+        }
+    }
+
     /// No driving force.
     fn has_driving(&self) -> bool {
         false

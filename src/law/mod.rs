@@ -295,6 +295,32 @@ pub trait ContactModel: Clone + Send + Sync {
         let _ = step;
     }
 
+    /// The law as a quasi-static solver ([`crate::network`]) runs it: without what only
+    /// stabilises inertia. A law with an elastic-rate dashpot (`c_e (v - v_v)` of a Maxwell
+    /// branch, [`crate::material::MaxwellParams::elastic_damping`]) returns itself without it:
+    /// that dashpot damps the elastic oscillations of a dynamic run, is set by the (scaled)
+    /// mass `m*` (`c_e = 2 zeta sqrt(k_n m*)`), and in a run without inertia it only turns the
+    /// relaxation of every fresh neck (`eta/k_n ~ 1e-13` s) into an impulse
+    /// `c_e dF/(k_n dt)` (`docs/network.md`, *The laws it runs*). The default returns the law
+    /// unchanged; [`crate::Maxwell`], [`crate::Sintering`] and [`crate::law::Blend`] (both
+    /// its laws) override it, and [`crate::law::Law::quasi_static`] dispatches.
+    ///
+    /// ```
+    /// use sinterdem::material::Damping;
+    /// use sinterdem::{ContactModel, Sintering, SinteringParams};
+    /// let law = Sintering::new(SinteringParams {
+    ///     elastic_damping: Damping::Ratio(0.7),
+    ///     ..SinteringParams::default()
+    /// })?;
+    /// assert_eq!(law.quasi_static().params().elastic_damping, Damping::None);
+    /// assert_eq!(law.params().elastic_damping, Damping::Ratio(0.7)); // unchanged
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
+    #[must_use]
+    fn quasi_static(&self) -> Self {
+        self.clone()
+    }
+
     /// Whether [`evaluate`](Self::evaluate) can return a nonzero
     /// [`ContactForce::driving`]. A law that returns `false` must always return a zero driving
     /// part: a solver then keeps no per-particle driving forces for its energy books. The

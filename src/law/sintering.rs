@@ -299,6 +299,18 @@ impl ContactModel for Sintering {
         "sintering"
     }
 
+    /// Without the elastic-rate dashpot (`elastic_damping = None`): see
+    /// [`ContactModel::quasi_static`].
+    fn quasi_static(&self) -> Self {
+        Self {
+            params: SinteringParams {
+                elastic_damping: crate::material::Damping::None,
+                ..self.params
+            },
+            ..*self
+        }
+    }
+
     #[inline]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         if !kin.in_contact() {

@@ -45,6 +45,10 @@ pub(crate) struct Contact {
     pub m_j: f64,
     /// Wall: its prescribed displacement over the step (m), 0 for a servo wall.
     pub prescribed: f64,
+    /// A contact that closes inside the step (apart at its start): it starts from the state
+    /// that carries no force at first touch ([`Contact::touching_state`]), and its rate is
+    /// taken from `max(u0, 0)`.
+    pub closing: bool,
 }
 
 /// What the evaluation of one contact at the current iterate gives.
@@ -193,7 +197,14 @@ impl Contact {
                 let dist = d.length();
                 let n = if dist > 0.0 { d / dist } else { DVec3::X };
                 let u = self.r_i + self.r_j - dist;
-                let kin = Kinematics::new(u, (u - self.u0) / dt, self.r_i, self.r_j, self.m_i, self.m_j);
+                let kin = Kinematics::new(
+                    u,
+                    (u - self.u0.max(0.0)) / dt,
+                    self.r_i,
+                    self.r_j,
+                    self.m_i,
+                    self.m_j,
+                );
                 (kin, n, dist, -n.dot(self.d0) / set.ell)
             }
             Partner::Wall { border, .. } => {
@@ -206,7 +217,7 @@ impl Contact {
                 let u = self.u0 - n.dot(dxi) + ds;
                 let kin = Kinematics {
                     overlap: u,
-                    normal_velocity: (u - self.u0) / dt,
+                    normal_velocity: (u - self.u0.max(0.0)) / dt,
                     effective_radius: self.r_i,
                     effective_mass: self.m_i,
                     min_radius: self.r_i,
@@ -214,6 +225,29 @@ impl Contact {
                 (kin, n, 0.0, 0.0)
             }
         }
+    }
+
+    /// The overlap at the end of the step at the unknowns `z`, m.
+    pub fn end_overlap(&self, z: &Vector, set: &ContactSet) -> f64 {
+        self.kinematics(z, set, 1.0).0.overlap
+    }
+
+    /// Pair: the centre vector `x_j - x_i` at the end of the step at `z`, m (a wall: its
+    /// normal times the overlap).
+    pub fn end_vector(&self, z: &Vector, set: &ContactSet) -> DVec3 {
+        let (kin, n, dist, _) = self.kinematics(z, set, 1.0);
+        match self.partner {
+            Partner::Particle { .. } => n * dist,
+            Partner::Wall { .. } => n * kin.overlap,
+        }
+    }
+
+    /// The state a closing contact starts its step from: the law's state that carries no
+    /// force at first touch (overlap 0, at rest; [`ContactModel::activate`] with force 0).
+    #[inline]
+    pub fn touching_state<M: ContactModel>(&self, law: &M, step: &Step) -> M::State {
+        let kin = Kinematics::new(0.0, 0.0, self.r_i, self.r_j, self.m_i, self.m_j);
+        law.activate(&kin, step, 0.0).0
     }
 
     /// `g . z`: minus the first-order change of the overlap for the increment `z`.
@@ -269,12 +303,12 @@ pub(crate) fn evaluate<L: ContactModel, WL: ContactModel>(
             let (kin, normal, distance, box_gradient) = c.kinematics(z, set, dt);
             let (force, tangent) = match c.partner {
                 Partner::Particle { pair, .. } => {
-                    let s0 = &pair_states[pair as usize];
+                    let s0 = &start_state(c, law, step, pair_states[pair as usize]);
                     let mut s = *s0;
                     (law.evaluate(&kin, &mut s, step), law.tangent(&kin, s0, step))
                 }
                 Partner::Wall { wall, .. } => {
-                    let s0 = &wall_states[wall as usize][c.i as usize];
+                    let s0 = &start_state(c, wall_law, step, wall_states[wall as usize][c.i as usize]);
                     let mut s = *s0;
                     (
                         wall_law.evaluate(&kin, &mut s, step),
@@ -294,6 +328,17 @@ pub(crate) fn evaluate<L: ContactModel, WL: ContactModel>(
     });
 }
 
+/// The state contact `c` starts its step from: `state`, or the touching state of a closing
+/// contact.
+#[inline]
+fn start_state<M: ContactModel>(c: &Contact, law: &M, step: &Step, state: M::State) -> M::State {
+    if c.closing {
+        c.touching_state(law, step)
+    } else {
+        state
+    }
+}
+
 /// The advanced states of every contact at `z` (what the accepted step keeps).
 pub(crate) fn advanced_states<L: ContactModel, WL: ContactModel>(
     law: &L,
@@ -310,6 +355,7 @@ pub(crate) fn advanced_states<L: ContactModel, WL: ContactModel>(
         match c.partner {
             Partner::Particle { pair, .. } => {
                 let s = &mut pair_states[pair as usize];
+                *s = start_state(c, law, step, *s);
                 if kin.in_contact() {
                     law.evaluate(&kin, s, step);
                 } else {
@@ -318,6 +364,7 @@ pub(crate) fn advanced_states<L: ContactModel, WL: ContactModel>(
             }
             Partner::Wall { wall, .. } => {
                 let s = &mut wall_states[wall as usize][c.i as usize];
+                *s = start_state(c, wall_law, step, *s);
                 if kin.in_contact() {
                     wall_law.evaluate(&kin, s, step);
                 } else {

@@ -292,7 +292,9 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// A solver for `particles` in `domain` between `walls`, pairs evaluated with `law`,
-    /// particle-wall contacts with `wall_law`. Every touching contact starts carrying no
+    /// particle-wall contacts with `wall_law`, each as the quasi-static model runs it
+    /// ([`ContactModel::quasi_static`]: a Maxwell, sintering or blend law without its
+    /// elastic-rate dashpot, which only stabilises inertia). Every touching contact starts carrying no
     /// force (`activate_contacts`: the state of [`ContactModel::activate`] at force 0); the
     /// particles keep the order given.
     ///
@@ -342,8 +344,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             .count()
             + usize::from(params.box_stress.is_some());
         let mut solver = Self {
-            law,
-            wall_law,
+            law: law.quasi_static(),
+            wall_law: wall_law.quasi_static(),
             wall_states: vec![vec![W::State::default(); n]; walls.len()],
             particles,
             domain,

@@ -20,11 +20,17 @@ pub(super) struct Solution {
     pub residual: f64,
     pub stress_error: f64,
     pub times: [f64; 3],
+    /// The step's drag `c_d/dt`, N/m.
+    pub drag: f64,
 }
 
 /// How many times the line search of [`NetworkSolver::solve`] halves an update before it
 /// refuses the step.
 const LINE_SEARCH_HALVINGS: u32 = 12;
+
+/// How many times [`NetworkSolver::solve`] adds the contacts that closed inside a step and
+/// solves its balance again before it refuses the step.
+const CLOSING_ROUNDS: u32 = 8;
 
 /// What a step's Newton iteration holds fixed: the laws prepared for the step, its contacts
 /// and loads.
@@ -62,6 +68,125 @@ impl Balance {
         self.residual <= newton_tolerance.max(self.floor)
             && self.stress_error <= self.stress_tolerance.max(self.stress_floor)
     }
+}
+
+/// How a round of [`NetworkSolver::newton`] ended.
+enum Outcome {
+    /// In balance on its contacts.
+    Balanced(Solution),
+    /// Stopped where contacts apart close along the update.
+    Closing(Closing),
+}
+
+/// Where a Newton round stopped at the first touch of contacts apart.
+struct Closing {
+    /// The unknowns at the touch.
+    z: Vector,
+    drag: f64,
+    /// The indices of the contacts that touch there, in the list of those apart, ascending.
+    closing: Vec<usize>,
+    newton: u32,
+    linear: u64,
+    times: [f64; 3],
+}
+
+/// The first touch of a contact of `apart` along the update `z + a dz`, `a` in `(0, alpha]`:
+/// `None` if none closes (its end-of-step overlap above `floor` of its effective radius at
+/// `a = alpha`); else `a` at the first touch and the contacts that close by then.
+fn first_touch(
+    apart: &[Contact],
+    z: &Vector,
+    dz: &Vector,
+    alpha: f64,
+    set: &ContactSet,
+    floor: f64,
+) -> Option<(f64, Vec<usize>)> {
+    if apart.is_empty() {
+        return None;
+    }
+    let mut trial = z.clone();
+    trial.axpy(alpha, dz);
+    // Per contact apart: the fraction of `alpha` at which it touches (infinite: not in this
+    // update).
+    let mut touch = vec![f64::INFINITY; apart.len()];
+    par::for_each_item(&mut touch, |k, t| {
+        let c = &apart[k];
+        *t = touch_fraction(c, z, &trial, set, floor * effective_radius(c));
+    });
+    let first = touch.iter().copied().fold(f64::INFINITY, f64::min);
+    if !first.is_finite() {
+        return None;
+    }
+    // The contacts that touch within a hair of the first (their overlap is linear in `a`
+    // only to first order).
+    let closing = (0..apart.len())
+        .filter(|&k| touch[k] <= first * (1.0 + 1e-9) + 1e-12)
+        .collect();
+    Some((first * alpha, closing))
+}
+
+/// The fraction `a` in `[0, 1]` of the way from `z` to `trial` at which contact `c` reaches the
+/// overlap `target` (m), infinite if it does not.
+fn touch_fraction(c: &Contact, z: &Vector, trial: &Vector, set: &ContactSet, target: f64) -> f64 {
+    match c.partner {
+        Partner::Particle { .. } => {
+            // |d0 + a e| = r_i + r_j - target: the smaller root in [0, 1] (the pair may pass
+            // through each other within the update: its overlap is not monotone in `a`).
+            let (d0, d1) = (c.end_vector(z, set), c.end_vector(trial, set));
+            let e = d1 - d0;
+            let reach = c.r_i + c.r_j - target;
+            let (qa, qb, qc) = (e.length_squared(), d0.dot(e), d0.length_squared() - reach * reach);
+            if qc <= 0.0 {
+                return 0.0;
+            }
+            if qa > 0.0 && qb < 0.0 {
+                let disc = qb * qb - qa * qc;
+                if disc >= 0.0 {
+                    // The smaller root, in the form that does not cancel.
+                    let a = qc / (-qb + disc.sqrt());
+                    if a <= 1.0 {
+                        return a;
+                    }
+                }
+            }
+            f64::INFINITY
+        }
+        Partner::Wall { .. } => {
+            let (u0, u1) = (c.end_overlap(z, set), c.end_overlap(trial, set));
+            if u1 > target && u1 > u0 {
+                ((target - u0) / (u1 - u0)).clamp(0.0, 1.0)
+            } else {
+                f64::INFINITY
+            }
+        }
+    }
+}
+
+/// How many times a round of [`NetworkSolver::newton`] steps into a contact's touch past a
+/// merit that rises across it.
+const TOUCH_CROSSINGS: u32 = 8;
+
+/// A contact's effective radius `R*`, m (the sphere's radius on a wall).
+#[inline]
+fn effective_radius(c: &Contact) -> f64 {
+    if c.r_j.is_finite() {
+        c.r_i * c.r_j / (c.r_i + c.r_j)
+    } else {
+        c.r_i
+    }
+}
+
+/// The mean tangent of the contacts of `lin` that touch (overlap above 0), N/m: what the drag
+/// is a fraction of (a contact apart carries no stiffness).
+fn touching_mean_tangent(lin: &[Linear]) -> f64 {
+    let [s, c] = par::sum(lin.len(), |k| {
+        if lin[k].overlap > 0.0 {
+            [lin[k].tangent, 1.0]
+        } else {
+            [0.0, 0.0]
+        }
+    });
+    if c > 0.0 { s / c } else { 0.0 }
 }
 
 /// Why a step's balance was not found.
@@ -194,19 +319,29 @@ impl<S: Copy, T: Copy> Start<S, T> {
 }
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
-    /// The contacts admitted to a step from the current configuration.
+    /// The contacts admitted to a step from the current configuration: those touching at its
+    /// start (overlap above `smallest_overlap` of the effective radius).
     pub(super) fn contact_set(&self, dt: f64) -> ContactSet {
+        let (contacts, _) = self.step_contacts(dt, false);
+        self.set_of(contacts, None)
+    }
+
+    /// The contacts touching at the start of a step of `dt` and, with `candidates`, those that
+    /// may close inside it (every other listed pair, every other sphere on each wall, marked
+    /// `closing`).
+    fn step_contacts(&self, dt: f64, candidates: bool) -> (Vec<Contact>, Vec<Contact>) {
         let p = &self.particles;
         let pairs = self.list.pairs();
-        let mut contacts = Vec::new();
+        let (mut contacts, mut apart) = (Vec::new(), Vec::new());
         let floor = self.params.smallest_overlap;
         for (k, pair) in pairs.iter().enumerate() {
             let (i, j) = (pair.i as usize, pair.j as usize);
             let d0 = p.position[j] + self.domain.shift(pair.image) - p.position[i];
             let (ri, rj) = (p.radius[i], p.radius[j]);
             let u0 = ri + rj - d0.length();
-            if u0 > floor * (ri * rj / (ri + rj)) {
-                contacts.push(Contact {
+            let touching = u0 > floor * (ri * rj / (ri + rj));
+            if touching || candidates {
+                let c = Contact {
                     i: pair.i,
                     partner: Partner::Particle {
                         j: pair.j,
@@ -219,7 +354,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     m_i: p.mass[i],
                     m_j: p.mass[j],
                     prescribed: 0.0,
-                });
+                    closing: !touching,
+                };
+                if touching { contacts.push(c) } else { apart.push(c) }
             }
         }
         let mut border = 0u32;
@@ -234,8 +371,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             };
             for i in 0..p.len() {
                 let u0 = p.radius[i] - (p.position[i] - wall.point).dot(wall.normal);
-                if u0 > floor * p.radius[i] {
-                    contacts.push(Contact {
+                let touching = u0 > floor * p.radius[i];
+                if touching || candidates {
+                    let c = Contact {
                         i: i as u32,
                         partner: Partner::Wall {
                             wall: w as u32,
@@ -248,22 +386,113 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                         m_i: p.mass[i],
                         m_j: f64::INFINITY,
                         prescribed,
-                    });
+                        closing: !touching,
+                    };
+                    if touching { contacts.push(c) } else { apart.push(c) }
                 }
             }
         }
-        let with_box = self.params.box_stress.is_some();
-        let ell = if with_box {
-            let [s, c] = par::sum(contacts.len(), |k| [contacts[k].d0.length(), 1.0]);
-            if c > 0.0 { s / c } else { 1.0 }
-        } else {
-            1.0
-        };
-        ContactSet::new(contacts, p.len(), border as usize, with_box, ell)
+        (contacts, apart)
     }
 
-    /// Newton's method for the balance at the end of a step of `dt` from the current
-    /// configuration, starting from the unknowns `z`.
+    /// The set of `contacts`, the box unknown scaled by `ell` (m; `None`: the mean centre
+    /// distance of the contacts).
+    fn set_of(&self, contacts: Vec<Contact>, ell: Option<f64>) -> ContactSet {
+        let servo_walls = self
+            .walls
+            .iter()
+            .filter(|w| matches!(w.motion, WallMotion::Servo { .. }))
+            .count();
+        let with_box = self.params.box_stress.is_some();
+        let ell = ell.unwrap_or_else(|| {
+            if with_box {
+                let [s, c] = par::sum(contacts.len(), |k| [contacts[k].d0.length(), 1.0]);
+                if c > 0.0 { s / c } else { 1.0 }
+            } else {
+                1.0
+            }
+        });
+        ContactSet::new(contacts, self.particles.len(), servo_walls, with_box, ell)
+    }
+
+    /// The balance at the end of a step of `dt` from the current configuration, starting
+    /// from the unknowns `z`, with the contacts that close inside the step.
+    ///
+    /// The set starts with the contacts touching at the step's start. After each balance
+    /// ([`newton`](Self::newton)), every other listed pair and sphere on a wall whose
+    /// end-of-step overlap is above `smallest_overlap` joins the set as a closing contact
+    /// (from the state that carries no force at first touch, its rate from `max(u0, 0)`), and
+    /// the balance is solved again from where it stood; at most [`CLOSING_ROUNDS`] times.
+    pub(super) fn solve(&self, dt: f64, z: Vector) -> Result<Solution, Failure> {
+        let t1 = self.time + dt;
+        let step =
+            Step::new(dt, t1, self.params.temperature.value(t1)).map_err(|_| ("invalid step", 0, 0))?;
+        let mut law = self.law.clone();
+        law.prepare(&step);
+        let mut wall_law = self.wall_law.clone();
+        wall_law.prepare(&step);
+        let (mut contacts, mut apart) = self.step_contacts(dt, true);
+        let mut set = self.set_of(contacts.clone(), None);
+        let ell = set.ell;
+        let floor = self.params.smallest_overlap;
+        let (mut z, mut drag) = (z, None);
+        let (mut newton, mut linear_its, mut times) = (0u32, 0u64, [0.0; 3]);
+        for round in 0.. {
+            let outcome = self
+                .newton(&law, &wall_law, set, &apart, &step, z, drag)
+                .map_err(|(why, nw, li)| (why, nw + newton, li + linear_its))?;
+            let closing = match outcome {
+                Outcome::Balanced(mut sol) => {
+                    newton += sol.newton;
+                    linear_its += sol.linear;
+                    for (t, s) in times.iter_mut().zip(&sol.times) {
+                        *t += s;
+                    }
+                    let closing: Vec<usize> = (0..apart.len())
+                        .filter(|&k| {
+                            let c = &apart[k];
+                            c.end_overlap(&sol.z, &sol.set) > floor * effective_radius(c)
+                        })
+                        .collect();
+                    if closing.is_empty() {
+                        sol.newton = newton;
+                        sol.linear = linear_its;
+                        sol.times = times;
+                        return Ok(sol);
+                    }
+                    drag = Some(sol.drag);
+                    z = sol.z;
+                    closing
+                }
+                Outcome::Closing(c) => {
+                    newton += c.newton;
+                    linear_its += c.linear;
+                    for (t, s) in times.iter_mut().zip(&c.times) {
+                        *t += s;
+                    }
+                    drag = Some(c.drag);
+                    z = c.z;
+                    c.closing
+                }
+            };
+            if round >= CLOSING_ROUNDS || newton > self.params.max_newton_iterations {
+                return Err(("contacts kept closing inside the step", newton, linear_its));
+            }
+            if std::env::var_os("QSDEBUG").is_some() {
+                eprintln!("round {round} dt {dt:e} closing {:?} of {}", closing, apart.len());
+            }
+            // `closing` is ascending: move those contacts from `apart` into the set.
+            for &k in closing.iter().rev() {
+                contacts.push(apart.swap_remove(k));
+            }
+            set = self.set_of(contacts.clone(), Some(ell));
+        }
+        unreachable!("the loop returns")
+    }
+
+    /// Newton's method for the balance at the end of `step` on the contacts `set`, starting
+    /// from the unknowns `z`; `drag` the step's drag (`None`: from the touching contacts'
+    /// tangents at the start).
     ///
     /// Each update is the Newton direction `A dz = G`, limited so that no overlap changes by
     /// more than a tenth of the smallest radius, then shortened by a backtracking line search
@@ -273,15 +502,18 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// across such a kink can cycle (measured on the hot-pressing hand-over: a period-4 cycle
     /// of contacts opening and closing). A direction along which no shortening lowers
     /// `|G|^2` refuses the step (it is retried shorter).
-    pub(super) fn solve(&self, dt: f64, mut z: Vector) -> Result<Solution, Failure> {
-        let t1 = self.time + dt;
-        let step =
-            Step::new(dt, t1, self.params.temperature.value(t1)).map_err(|_| ("invalid step", 0, 0))?;
-        let mut law = self.law.clone();
-        law.prepare(&step);
-        let mut wall_law = self.wall_law.clone();
-        wall_law.prepare(&step);
-        let set = self.contact_set(dt);
+    fn newton(
+        &self,
+        law: &L,
+        wall_law: &W,
+        set: ContactSet,
+        apart: &[Contact],
+        step: &Step,
+        mut z: Vector,
+        drag: Option<f64>,
+    ) -> Result<Outcome, Failure> {
+        let floor = self.params.smallest_overlap;
+        let t1 = step.time();
         let n = self.particles.len();
         let borders = set.borders();
         if z.p.len() != n || z.b.len() != borders {
@@ -306,10 +538,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let position_scale = par::max(n, |i| self.particles.position[i].abs().max_element())
             + self.particles.radius.iter().copied().fold(0.0, f64::max);
         let ctx = BalanceContext {
-            law: &law,
-            wall_law: &wall_law,
+            law,
+            wall_law,
             set: &set,
-            step: &step,
+            step,
             wall_targets: &wall_targets,
             sigma,
             volume0: self.volume_of(&self.domain),
@@ -317,11 +549,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         };
         let (mut lin, mut g, mut dz) = (Vec::new(), Vector::default(), Vector::default());
         let (mut trial_lin, mut trial_g, mut trial_z) = (Vec::new(), Vector::default(), Vector::default());
-        let (mut newton, mut linear_its) = (0u32, 0u64);
+        let (mut newton, mut linear_its, mut crossings) = (0u32, 0u64, 0u32);
         let mut times = [0.0; 3];
         // The start: the predictor `z`, or no motion if that is nearer the balance (after a
         // step across a jump the last velocities carry the jump and predict it again).
-        let mut balance = self.balance_at(&ctx, &z, None, &mut lin, &mut g, &mut times);
+        let mut balance = self.balance_at(&ctx, &z, drag, &mut lin, &mut g, &mut times);
         let drag = balance.drag;
         if z.p.iter().any(|v| *v != DVec3::ZERO) || z.b.iter().any(|v| *v != 0.0) {
             trial_z = Vector::zeros(n, borders);
@@ -345,17 +577,18 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 return Err(("a force or the residual is not finite", newton, linear_its));
             }
             if balance.converged(self.params.newton_tolerance) {
-                return Ok(Solution {
+                return Ok(Outcome::Balanced(Solution {
                     set,
                     lin,
                     z,
-                    step,
+                    step: *step,
                     newton,
                     linear: linear_its,
                     residual: balance.residual,
                     stress_error: balance.stress_error,
                     times,
-                });
+                    drag,
+                }));
             }
             if newton >= self.params.max_newton_iterations {
                 return Err(("Newton's method did not converge", newton, linear_its));
@@ -382,12 +615,25 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 return Err(("the linear solve gave a non-finite update", newton, linear_its));
             }
             let mut alpha = if du > 0.1 * r_min { 0.1 * r_min / du } else { 1.0 };
+            // A contact apart would close along the update: go as far as the first touch and
+            // hand the contacts touching there back, to be added to the set.
+            if let Some((first, closing)) = first_touch(apart, &z, &dz, alpha, &set, floor) {
+                z.axpy(first, &dz);
+                return Ok(Outcome::Closing(Closing {
+                    z,
+                    drag,
+                    closing,
+                    newton,
+                    linear: linear_its,
+                    times,
+                }));
+            }
             // Backtracking on |G|^2.
             let mut halvings = 0;
             loop {
                 trial_z.clone_from(&z);
                 trial_z.axpy(alpha, &dz);
-                let trial = self.balance_at(
+                let mut trial = self.balance_at(
                     &ctx,
                     &trial_z,
                     Some(drag),
@@ -395,8 +641,27 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     &mut trial_g,
                     &mut times,
                 );
-                let descends = trial.merit <= (1.0 - 1e-4 * alpha) * balance.merit
+                let mut descends = trial.merit <= (1.0 - 1e-4 * alpha) * balance.merit
                     || trial.converged(self.params.newton_tolerance);
+                // A contact of the set that is apart at `z` and closes along the update: its
+                // force jumps as it touches (a fresh neck's sintering force), and the merit rises
+                // across the jump, however short the update. Step just past its touch instead.
+                if !descends && halvings == 0 && crossings < TOUCH_CROSSINGS {
+                    if let Some(a) = self.touch_crossing(&set, &lin, &z, &trial_z) {
+                        trial_z.clone_from(&z);
+                        trial_z.axpy(a * alpha, &dz);
+                        trial = self.balance_at(
+                            &ctx,
+                            &trial_z,
+                            Some(drag),
+                            &mut trial_lin,
+                            &mut trial_g,
+                            &mut times,
+                        );
+                        crossings += 1;
+                        descends = true;
+                    }
+                }
                 if descends && trial.residual.is_finite() {
                     std::mem::swap(&mut z, &mut trial_z);
                     std::mem::swap(&mut lin, &mut trial_lin);
@@ -405,6 +670,23 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     break;
                 }
                 if halvings >= LINE_SEARCH_HALVINGS {
+                    if std::env::var_os("QSDEBUG").is_some() {
+                        eprintln!(
+                            "LS fail dt {:e} newton {newton} merit {:e} trial {:e} res {:e} set {} apart {}",
+                            step.dt(),
+                            balance.merit,
+                            trial.merit,
+                            balance.residual,
+                            set.contacts.len(),
+                            apart.len()
+                        );
+                        for (c, l) in set.contacts.iter().zip(&lin) {
+                            eprintln!(
+                                "  c {:?} closing {} u0 {:e} u {:e} F {:e} k {:e}",
+                                c.partner, c.closing, c.u0, l.overlap, l.force.total, l.tangent
+                            );
+                        }
+                    }
                     return Err((
                         "the line search found no update that lowers the residual",
                         newton,
@@ -415,6 +697,21 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 alpha *= 0.5;
             }
         }
+    }
+
+    /// The fraction of the way from `z` to `trial` just past the first touch of a contact of
+    /// `set` apart at `z` (`lin` its evaluation there), `None` if none touches by `trial`.
+    /// "Just past": the overlap `2 smallest_overlap R*`, at least `1e-12 R*`.
+    fn touch_crossing(&self, set: &ContactSet, lin: &[Linear], z: &Vector, trial: &Vector) -> Option<f64> {
+        let floor = self.params.smallest_overlap;
+        let mut first = f64::INFINITY;
+        for (c, l) in set.contacts.iter().zip(lin) {
+            if l.overlap <= 0.0 {
+                let target = (2.0 * floor).max(1e-12) * effective_radius(c);
+                first = first.min(touch_fraction(c, z, trial, set, target));
+            }
+        }
+        first.is_finite().then_some(first)
     }
 
     /// Evaluates every contact at `z` (into `lin`), the residual (into `g`) and how far it
@@ -442,10 +739,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         );
         times[0] += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
-        let drag = drag.unwrap_or_else(|| {
-            let [s, c] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
-            regularise::drag(self.params.drag_ratio, if c > 0.0 { s / c } else { 0.0 })
-        });
+        let drag =
+            drag.unwrap_or_else(|| regularise::drag(self.params.drag_ratio, touching_mean_tangent(lin)));
         let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
         let volume = ctx.volume0 * (1.0 + strain).powi(3);
         let loads = Loads {
@@ -717,15 +1012,23 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
 
     /// The step-doubling estimate over the tolerance: the largest difference of a contact's
     /// end-of-step overlap between the full step and the two half steps, relative to the
-    /// overlap (at least a hundredth of the mean overlap).
+    /// overlap (at least a hundredth of the mean overlap of the touching contacts); a contact
+    /// apart at the end of both does not count.
     fn error_estimate(&self, start: &Start<L::State, W::State>, big: &Solution, two: &Solution) -> f64 {
         let (pairs, n) = (self.list.pairs().len(), self.particles.len());
-        let [sum, count] = par::sum(two.lin.len(), |k| [two.lin[k].overlap.abs(), 1.0]);
+        let [sum, count] = par::sum(two.lin.len(), |k| {
+            let u = two.lin[k].overlap;
+            if u > 0.0 { [u, 1.0] } else { [0.0, 0.0] }
+        });
         let floor = if count > 0.0 { 0.01 * sum / count } else { 0.0 };
         let mut err: f64 = 0.0;
         for (c, l) in two.set.contacts.iter().zip(&two.lin) {
             if let Some(k) = start.in_big(c, pairs, n) {
                 let ub = big.lin[k].overlap;
+                // Apart at the end of both: free motion, no contact to be accurate about.
+                if l.overlap <= 0.0 && ub <= 0.0 {
+                    continue;
+                }
                 let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
                 err = err.max((l.overlap - ub).abs() / scale);
             }
@@ -836,8 +1139,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let zero = Vector::zeros(n, set.borders());
         let mut g = Vector::default();
         assembly::residual(set, &lin, &zero, &loads, &mut g);
-        let [s, count] = par::sum(lin.len(), |k| [lin[k].tangent, 1.0]);
-        let drag = regularise::drag(self.params.drag_ratio, if count > 0.0 { s / count } else { 0.0 });
+        let drag = regularise::drag(self.params.drag_ratio, touching_mean_tangent(&lin));
         let mut lambda = Vector::default();
         let clock = Instant::now();
         let projection = {

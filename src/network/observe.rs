@@ -78,13 +78,15 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         self.stats = s;
     }
 
-    /// The contact law of the particle pairs.
+    /// The contact law of the particle pairs, as the solver runs it
+    /// ([`ContactModel::quasi_static`] of the law it was given).
     #[must_use]
     pub fn law(&self) -> &L {
         &self.law
     }
 
-    /// The law of the particle-wall contacts.
+    /// The law of the particle-wall contacts, as the solver runs it
+    /// ([`ContactModel::quasi_static`] of the law it was given).
     #[must_use]
     pub fn wall_law(&self) -> &W {
         &self.wall_law
