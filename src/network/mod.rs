@@ -288,6 +288,11 @@ pub struct NetworkSolver<L: ContactModel, W: ContactModel = L> {
     velocity_border: Vec<f64>,
     /// The state at the start of the step being taken (buffers reused from step to step).
     start: newton::Start<L::State, W::State>,
+    /// The balanced end of the two half steps, kept while the step's extrapolation is tried.
+    balanced: newton::Start<L::State, W::State>,
+    /// Per listed pair, the overlap (m) at which an opening contact was released
+    /// ([`release_opening`](Self::release_opening)), 0 for one not released.
+    released: Vec<f64>,
 }
 
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
@@ -363,6 +368,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             stats: observe::Stats::default(),
             velocity_border: vec![0.0; borders],
             start: newton::Start::default(),
+            balanced: newton::Start::default(),
+            released: Vec::new(),
         };
         for v in &mut solver.particles.velocity {
             *v = glam::DVec3::ZERO;
@@ -419,7 +426,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// neck of a Maxwell branch would start with the elastic force of its whole overlap
     /// (reached unresisted while the pair was outside the set), which relaxes within
     /// `eta/k_n` (1e-13 s for a fresh sintering neck) and kicks the balance through the
-    /// elastic-rate dashpot however short the step (`docs/network.md`, *Fresh contacts*).
+    /// elastic-rate dashpot however short the step (`docs/network.md`, *Contacts that close*).
     pub(super) fn activate_fresh(&mut self) -> Result<(), NetworkError> {
         let floor = self.params.smallest_overlap;
         let fresh = L::State::default();
@@ -428,7 +435,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         for (k, pair) in self.list.pairs().iter().enumerate() {
             // Fresh: the default state, and no force in the last step (a contact of a
             // stateless law before a blend's ramp has the default state too).
-            if self.states[k] != fresh || self.pair_forces.get(k).is_some_and(|f| *f != 0.0) {
+            if self.states[k] != fresh
+                || self.pair_forces.get(k).is_some_and(|f| *f != 0.0)
+                || self.is_released(k)
+            {
                 continue;
             }
             let (a, b) = (pair.i as usize, pair.j as usize);
@@ -569,6 +579,70 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             forces.resize(self.list.pairs().len(), 0.0);
         }
         self.pair_forces = forces;
+        let mut released = Vec::new();
+        if self.released.len() == self.list.previous().len() {
+            carry_over(
+                self.list.previous(),
+                &self.released,
+                self.list.pairs(),
+                &mut released,
+                0.0,
+            )?;
+        } else {
+            released.resize(self.list.pairs().len(), 0.0);
+        }
+        self.released = released;
         Ok(())
     }
+
+    /// Whether listed pair `k` is released (an opening contact let go, see
+    /// [`release_opening`](Self::release_opening)).
+    pub(super) fn is_released(&self, k: usize) -> bool {
+        self.released.get(k).is_some_and(|u| *u > 0.0)
+    }
+
+    /// Lets go of the particle pairs that are about to open: touching, in tension, and whose
+    /// overlap, at its rate over the last step, would reach 0 within [`RELEASE_STEPS`] steps of
+    /// `dt` (taking `u ~ (t_open - t)^(1/3)`, the opening of a neck under tension whose
+    /// viscosity goes as `a^4 ~ u^2`, so the time left is `u/(3 |du/dt|)`). Such a neck opens in
+    /// finite time at an ever faster rate, and the step control, following it, would take
+    /// steps that shrink without end and never reach the opening. A released pair carries no
+    /// force and stays out of the step's contacts until it is apart (overlap 0 or less at a
+    /// step's start) or pressed back in (overlap above twice that at its release); it is then
+    /// a contact like any other. Its force drops to 0 at the start of a step, where the jump
+    /// is in both solutions of the step doubling.
+    pub(super) fn release_opening(&mut self, dt: f64) {
+        let p = &self.particles;
+        let floor = self.params.smallest_overlap;
+        if self.released.len() != self.list.pairs().len() {
+            self.released.resize(self.list.pairs().len(), 0.0);
+        }
+        for (k, pair) in self.list.pairs().iter().enumerate() {
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
+            let (ra, rb) = (p.radius[a], p.radius[b]);
+            let dist = d.length();
+            let u = ra + rb - dist;
+            if self.released[k] > 0.0 {
+                if u <= 0.0 || u > 2.0 * self.released[k] {
+                    self.released[k] = 0.0;
+                }
+                continue;
+            }
+            if u <= floor * (ra * rb / (ra + rb)) || self.pair_forces.get(k).is_none_or(|f| *f >= 0.0) {
+                continue;
+            }
+            // The overlap's rate: the velocities relative to the box's affine flow, and the flow.
+            let n = d / dist;
+            let rate = -(p.velocity[b] - p.velocity[a]).dot(n) - self.strain_rate * dist;
+            if rate < 0.0 && u <= 3.0 * RELEASE_STEPS * dt * -rate {
+                self.released[k] = u;
+                self.states[k] = L::State::default();
+                self.pair_forces[k] = 0.0;
+            }
+        }
+    }
 }
+
+/// How many steps ahead [`NetworkSolver::release_opening`] lets an opening contact go.
+const RELEASE_STEPS: f64 = 10.0;

@@ -28,6 +28,15 @@ pub(super) struct Solution {
 /// refuses the step.
 const LINE_SEARCH_HALVINGS: u32 = 12;
 
+/// How far out of balance, over the Newton tolerance (or the two half steps' residual if
+/// larger), an extrapolated state may be before the step keeps the two half steps instead:
+/// the extrapolation hands each contact the force `2 F_two - F_big`, which a contact whose
+/// force is fixed by its kinematics (Kelvin-Voigt, the walls of the shipped scenes) cannot
+/// carry, and the next step would start from that imbalance (measured on the hot-pressing
+/// hand-over: a residual of 4e-6 left by each step, and steps that shrank by 4 % each from
+/// 1.7e-9 s to 3e-16 s with the error estimate near 0.87).
+const EXTRAPOLATION_IMBALANCE: f64 = 10.0;
+
 /// How many times [`NetworkSolver::solve`] adds the contacts that closed inside a step and
 /// solves its balance again before it refuses the step.
 const CLOSING_ROUNDS: u32 = 8;
@@ -335,6 +344,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let (mut contacts, mut apart) = (Vec::new(), Vec::new());
         let floor = self.params.smallest_overlap;
         for (k, pair) in pairs.iter().enumerate() {
+            if self.is_released(k) {
+                continue;
+            }
             let (i, j) = (pair.i as usize, pair.j as usize);
             let d0 = p.position[j] + self.domain.shift(pair.image) - p.position[i];
             let (ri, rj) = (p.radius[i], p.radius[j]);
@@ -907,6 +919,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     },
                 });
             }
+            self.release_opening(dt);
             self.activate_fresh()?;
             let predictor = |h: f64| Vector {
                 p: self.particles.velocity.iter().map(|v| *v * h).collect(),
@@ -923,6 +936,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     newton += nw;
                     linear_its += li;
                     rejected += 1;
+                    if std::env::var_os("QSSTEP").is_some() {
+                        eprintln!("  refused dt {dt:e}: {why}");
+                    }
                     self.dt = 0.25 * dt;
                     continue;
                 }
@@ -969,6 +985,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 self.start = start;
                 rejected += 1;
                 reason = "the error estimate stayed above the tolerance";
+                if std::env::var_os("QSSTEP").is_some() {
+                    eprintln!("  refused dt {dt:e}: err {err:.3e}");
+                }
                 last_refusal = Some((dt, err));
                 self.dt = next;
                 continue;
@@ -976,16 +995,36 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let next = if jump { dt } else { next };
             self.apply(&two);
             let (residual, stress_error) = if self.params.extrapolate && !jump {
+                // The two half steps, balanced, kept: the extrapolation is taken only where
+                // its contacts can carry its forces.
+                let mut balanced = std::mem::take(&mut self.balanced);
+                balanced.save(self);
+                let (two_residual, two_stress) = (two.residual, two.stress_error);
                 let (iterations, seconds) = self.extrapolate(&start, &big, two);
                 times[2] += seconds;
                 linear_its += u64::from(iterations);
-                (self.report.residual, self.report.stress_error)
+                let out = if self.report.residual
+                    > EXTRAPOLATION_IMBALANCE * self.params.newton_tolerance.max(two_residual)
+                {
+                    balanced.restore(self);
+                    (two_residual, two_stress)
+                } else {
+                    (self.report.residual, self.report.stress_error)
+                };
+                self.balanced = balanced;
+                out
             } else {
                 (two.residual, two.stress_error)
             };
             start.clear_index(&big, pairs, n);
             self.start = start;
             self.steps += 1;
+            if last {
+                // `time + (t_limit - time)` can fall one unit in the last place short of
+                // `t_limit`: a caller stepping to `t_limit` would then be left a step below the
+                // round-off of the time, which is refused.
+                self.time = t_limit;
+            }
             let dt_before = self.start.dt;
             self.dt = if last && next < dt_before {
                 dt_before.max(next)
@@ -1003,6 +1042,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 assembly_seconds: times[1],
                 solve_seconds: times[2],
             };
+            if std::env::var_os("QSSTEP").is_some() {
+                eprintln!("step {} t {:e} dt {dt:e} rej {rejected} newton {newton} err {err:.3} res {residual:.2e} set {} jump {jump}", self.steps, self.time, big.set.contacts.len());
+            }
             if self.list.needs_rebuild(&self.domain, &self.particles.position) {
                 self.rebuild()?;
             }
