@@ -584,3 +584,71 @@ fn a_pair_that_closes_inside_a_step_carries_its_force_in_it() {
         assert!(net.report().residual < 1e-8);
     }
 }
+
+/// A neck pulled apart opens and the pair leaves cleanly (`docs/network.md`, *Contacts that
+/// open*). Sphere A on a fixed floor, sphere B under a wall that moves away at `v`; both walls
+/// are stiff springs that carry tension (a Maxwell law of `eta` far beyond the run, started
+/// carrying no force). The wall's pull grows until the neck, whose viscosity goes as `a^4`,
+/// stretches open in finite time at an ever faster rate: the run gets past that opening,
+/// then the spheres are apart, carry no force, and the walls carry only the drag.
+#[test]
+fn a_neck_pulled_apart_opens_and_the_pair_leaves() {
+    let (u_wall, v) = (1e-7, 1e-8);
+    let u0 = 4.0 * start_overlap(R, R);
+    let x = vec![
+        DVec3::new(0.0, 0.0, R - u_wall),
+        DVec3::new(0.0, 0.0, 3.0 * R - u_wall - u0),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 2], vec![R; 2], 5900.0, 1.0).unwrap();
+    let area = 4.0 * R * R;
+    let walls = vec![
+        Wall::new(DVec3::ZERO, DVec3::Z, WallMotion::Fixed, area).unwrap(),
+        Wall::new(
+            DVec3::new(0.0, 0.0, 4.0 * R - 2.0 * u_wall - u0),
+            -DVec3::Z,
+            WallMotion::Velocity(-v),
+            area,
+        )
+        .unwrap(),
+    ];
+    let spring = Maxwell::new(MaxwellParams {
+        stiffness: Stiffness::Constant(1e6),
+        viscosity: 1e30,
+        scheme: MaxwellScheme::Exponential,
+        elastic_damping: Damping::None,
+    })
+    .unwrap();
+    let mut params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    params.max_step = Some(0.5);
+    let mut net = NetworkSolver::new(sintering(), spring, p, Domain::unbounded(), walls, params).unwrap();
+    let mut most_tension = 0.0f64;
+    while overlap(&net) > 0.0 {
+        net.step().unwrap();
+        most_tension = most_tension.min(net.pair_forces()[0]);
+        assert!(
+            net.steps() < 2000,
+            "still touching at t = {:e} s, overlap {:e}",
+            net.time(),
+            overlap(&net)
+        );
+    }
+    let (t_open, steps) = (net.time(), net.steps());
+    println!("opened at t = {t_open:e} s after {steps} steps, most tension {most_tension:e} N");
+    // No cascade of short steps at the opening (54 steps measured).
+    assert!(steps < 200, "{steps} steps");
+    for _ in 0..5 {
+        net.step().unwrap();
+    }
+    assert!(overlap(&net) < 0.0);
+    assert_eq!(net.pair_forces()[0], 0.0);
+    // What is left on the walls is the drag that moves B with its wall (`drag_ratio` 1e-9 of
+    // the contacts' coefficients): 1.3e-8 of the largest tension, measured.
+    for w in net.walls() {
+        assert!(
+            w.force().length() <= 1e-6 * most_tension.abs(),
+            "wall force {:?}",
+            w.force()
+        );
+    }
+    assert!(most_tension < 0.0);
+}

@@ -451,7 +451,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let (mut newton, mut linear_its, mut times) = (0u32, 0u64, [0.0; 3]);
         for round in 0.. {
             let outcome = self
-                .newton(&law, &wall_law, set, &apart, &step, z, drag)
+                .newton((&law, &wall_law), set, &apart, &step, z, drag)
                 .map_err(|(why, nw, li)| (why, nw + newton, li + linear_its))?;
             let closing = match outcome {
                 Outcome::Balanced(mut sol) => {
@@ -490,9 +490,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             if round >= CLOSING_ROUNDS || newton > self.params.max_newton_iterations {
                 return Err(("contacts kept closing inside the step", newton, linear_its));
             }
-            if std::env::var_os("QSDEBUG").is_some() {
-                eprintln!("round {round} dt {dt:e} closing {:?} of {}", closing, apart.len());
-            }
             // `closing` is ascending: move those contacts from `apart` into the set.
             for &k in closing.iter().rev() {
                 contacts.push(apart.swap_remove(k));
@@ -516,8 +513,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// `|G|^2` refuses the step (it is retried shorter).
     fn newton(
         &self,
-        law: &L,
-        wall_law: &W,
+        (law, wall_law): (&L, &W),
         set: ContactSet,
         apart: &[Contact],
         step: &Step,
@@ -658,21 +654,23 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 // A contact of the set that is apart at `z` and closes along the update: its
                 // force jumps as it touches (a fresh neck's sintering force), and the merit rises
                 // across the jump, however short the update. Step just past its touch instead.
-                if !descends && halvings == 0 && crossings < TOUCH_CROSSINGS {
-                    if let Some(a) = self.touch_crossing(&set, &lin, &z, &trial_z) {
-                        trial_z.clone_from(&z);
-                        trial_z.axpy(a * alpha, &dz);
-                        trial = self.balance_at(
-                            &ctx,
-                            &trial_z,
-                            Some(drag),
-                            &mut trial_lin,
-                            &mut trial_g,
-                            &mut times,
-                        );
-                        crossings += 1;
-                        descends = true;
-                    }
+                if !descends
+                    && halvings == 0
+                    && crossings < TOUCH_CROSSINGS
+                    && let Some(a) = self.touch_crossing(&set, &lin, &z, &trial_z)
+                {
+                    trial_z.clone_from(&z);
+                    trial_z.axpy(a * alpha, &dz);
+                    trial = self.balance_at(
+                        &ctx,
+                        &trial_z,
+                        Some(drag),
+                        &mut trial_lin,
+                        &mut trial_g,
+                        &mut times,
+                    );
+                    crossings += 1;
+                    descends = true;
                 }
                 if descends && trial.residual.is_finite() {
                     std::mem::swap(&mut z, &mut trial_z);
@@ -682,23 +680,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     break;
                 }
                 if halvings >= LINE_SEARCH_HALVINGS {
-                    if std::env::var_os("QSDEBUG").is_some() {
-                        eprintln!(
-                            "LS fail dt {:e} newton {newton} merit {:e} trial {:e} res {:e} set {} apart {}",
-                            step.dt(),
-                            balance.merit,
-                            trial.merit,
-                            balance.residual,
-                            set.contacts.len(),
-                            apart.len()
-                        );
-                        for (c, l) in set.contacts.iter().zip(&lin) {
-                            eprintln!(
-                                "  c {:?} closing {} u0 {:e} u {:e} F {:e} k {:e}",
-                                c.partner, c.closing, c.u0, l.overlap, l.force.total, l.tangent
-                            );
-                        }
-                    }
                     return Err((
                         "the line search found no update that lowers the residual",
                         newton,
@@ -1043,7 +1024,12 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 solve_seconds: times[2],
             };
             if std::env::var_os("QSSTEP").is_some() {
-                eprintln!("step {} t {:e} dt {dt:e} rej {rejected} newton {newton} err {err:.3} res {residual:.2e} set {} jump {jump}", self.steps, self.time, big.set.contacts.len());
+                eprintln!(
+                    "step {} t {:e} dt {dt:e} rej {rejected} newton {newton} err {err:.3} res {residual:.2e} set {} jump {jump}",
+                    self.steps,
+                    self.time,
+                    big.set.contacts.len()
+                );
             }
             if self.list.needs_rebuild(&self.domain, &self.particles.position) {
                 self.rebuild()?;
@@ -1072,7 +1058,22 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     continue;
                 }
                 let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
-                err = err.max((l.overlap - ub).abs() / scale);
+                let e = (l.overlap - ub).abs() / scale;
+                if e > err && std::env::var_os("QSSTEP").is_some() {
+                    eprintln!(
+                        "    worst {:?} closing {} u0 {:e} u_two {:e} u_big {:e} F_two {:e} F_big {:e} k {:e} floor {:e}",
+                        c.partner,
+                        c.closing,
+                        c.u0,
+                        l.overlap,
+                        ub,
+                        l.force.total,
+                        big.lin[k].force.total,
+                        l.tangent,
+                        floor
+                    );
+                }
+                err = err.max(e);
             }
         }
         err / self.params.tolerance
