@@ -601,7 +601,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         self.released.get(k).is_some_and(|u| *u > 0.0)
     }
 
-    /// Lets go of the particle pairs that are about to open: touching, in tension, and whose
+    /// Lets go of the particle pairs that are about to open: touching, in tension, with an
+    /// overlap below a hundredth of the mean overlap (the error estimate's floor), and whose
     /// overlap, at its rate over the last step, would reach 0 within [`RELEASE_STEPS`] steps of
     /// `dt` (taking `u ~ (t_open - t)^(1/3)`, the opening of a neck under tension whose
     /// viscosity goes as `a^4 ~ u^2`, so the time left is `u/(3 |du/dt|)`). Such a neck opens in
@@ -614,6 +615,12 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     pub(super) fn release_opening(&mut self, dt: f64) {
         let p = &self.particles;
         let floor = self.params.smallest_overlap;
+        // Only overlaps below the error estimate's floor: a hundredth of the mean overlap.
+        let small = if self.stats.contacts > 0 {
+            0.01 * self.stats.overlap_sum / self.stats.contacts as f64
+        } else {
+            0.0
+        };
         if self.released.len() != self.list.pairs().len() {
             self.released.resize(self.list.pairs().len(), 0.0);
         }
@@ -635,7 +642,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             // The overlap's rate: the velocities relative to the box's affine flow, and the flow.
             let n = d / dist;
             let rate = -(p.velocity[b] - p.velocity[a]).dot(n) - self.strain_rate * dist;
-            if rate < 0.0 && u <= 3.0 * RELEASE_STEPS * dt * -rate {
+            if rate < 0.0 && u < small && u <= 3.0 * RELEASE_STEPS * dt * -rate {
                 self.released[k] = u;
                 self.states[k] = L::State::default();
                 self.pair_forces[k] = 0.0;
@@ -645,4 +652,4 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
 }
 
 /// How many steps ahead [`NetworkSolver::release_opening`] lets an opening contact go.
-const RELEASE_STEPS: f64 = 10.0;
+const RELEASE_STEPS: f64 = 100.0;

@@ -917,9 +917,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     newton += nw;
                     linear_its += li;
                     rejected += 1;
-                    if std::env::var_os("QSSTEP").is_some() {
-                        eprintln!("  refused dt {dt:e}: {why}");
-                    }
                     self.dt = 0.25 * dt;
                     continue;
                 }
@@ -966,9 +963,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 self.start = start;
                 rejected += 1;
                 reason = "the error estimate stayed above the tolerance";
-                if std::env::var_os("QSSTEP").is_some() {
-                    eprintln!("  refused dt {dt:e}: err {err:.3e}");
-                }
                 last_refusal = Some((dt, err));
                 self.dt = next;
                 continue;
@@ -1023,14 +1017,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 assembly_seconds: times[1],
                 solve_seconds: times[2],
             };
-            if std::env::var_os("QSSTEP").is_some() {
-                eprintln!(
-                    "step {} t {:e} dt {dt:e} rej {rejected} newton {newton} err {err:.3} res {residual:.2e} set {} jump {jump}",
-                    self.steps,
-                    self.time,
-                    big.set.contacts.len()
-                );
-            }
             if self.list.needs_rebuild(&self.domain, &self.particles.position) {
                 self.rebuild()?;
             }
@@ -1058,22 +1044,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     continue;
                 }
                 let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
-                let e = (l.overlap - ub).abs() / scale;
-                if e > err && std::env::var_os("QSSTEP").is_some() {
-                    eprintln!(
-                        "    worst {:?} closing {} u0 {:e} u_two {:e} u_big {:e} F_two {:e} F_big {:e} k {:e} floor {:e}",
-                        c.partner,
-                        c.closing,
-                        c.u0,
-                        l.overlap,
-                        ub,
-                        l.force.total,
-                        big.lin[k].force.total,
-                        l.tangent,
-                        floor
-                    );
-                }
-                err = err.max(e);
+                err = err.max((l.overlap - ub).abs() / scale);
             }
         }
         err / self.params.tolerance
