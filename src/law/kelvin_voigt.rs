@@ -125,6 +125,41 @@ impl ContactModel for KelvinVoigt {
         "kelvin-voigt"
     }
 
+    /// The law without a dashpot set by the mass (`Damping::Ratio`, `Damping::PerUnitMass`):
+    /// a model without inertia has no `m*` to set it by, and at a contact on the no-tension
+    /// clip such a dashpot's tangent `c_n/dt` makes the clip a kink of slope growing without
+    /// bound as the step shrinks (`docs/network.md`, *The laws it runs*). A given coefficient
+    /// (`Damping::Coefficient`) is a property of the contact and is kept.
+    ///
+    /// ```
+    /// use sinterdem::material::Damping;
+    /// use sinterdem::{ContactModel, KelvinVoigt, KelvinVoigtParams};
+    /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?; // Damping::Ratio
+    /// assert_eq!(law.quasi_static().params().damping, Damping::None);
+    /// let given = KelvinVoigt::new(KelvinVoigtParams {
+    ///     damping: Damping::Coefficient(0.1),
+    ///     ..KelvinVoigtParams::default()
+    /// })?;
+    /// assert_eq!(given.quasi_static().params().damping, Damping::Coefficient(0.1));
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
+    fn quasi_static(&self) -> Self {
+        use crate::material::Damping;
+        match self.params.damping {
+            Damping::Ratio(_) | Damping::PerUnitMass(_) => {
+                let params = KelvinVoigtParams {
+                    damping: Damping::None,
+                    ..self.params
+                };
+                Self {
+                    params,
+                    form: Form::of(&params),
+                }
+            }
+            Damping::None | Damping::Coefficient(_) => self.clone(),
+        }
+    }
+
     /// No driving force.
     fn has_driving(&self) -> bool {
         false

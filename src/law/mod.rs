@@ -302,8 +302,8 @@ pub trait ContactModel: Clone + Send + Sync {
     /// mass `m*` (`c_e = 2 zeta sqrt(k_n m*)`), and in a run without inertia it only turns the
     /// relaxation of every fresh neck (`eta/k_n ~ 1e-13` s) into an impulse
     /// `c_e dF/(k_n dt)` (`docs/network.md`, *The laws it runs*). The default returns the law
-    /// unchanged; [`crate::Maxwell`], [`crate::Sintering`] and [`crate::law::Blend`] (both
-    /// its laws) override it, and [`crate::law::Law::quasi_static`] dispatches.
+    /// unchanged; [`crate::KelvinVoigt`] (its mass-set dashpot), [`crate::Maxwell`],
+    /// [`crate::Sintering`] and [`crate::law::Blend`] (both its laws) override it, and [`crate::law::Law::quasi_static`] dispatches.
     ///
     /// ```
     /// use sinterdem::material::Damping;
