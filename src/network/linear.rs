@@ -39,7 +39,7 @@ fn fit(v: &mut Vector, n: usize, m: usize) {
 
 /// Block-Jacobi iterations after which a solve that has not converged switches to the
 /// multigrid preconditioner (and restarts the conjugate directions from its iterate).
-pub(crate) const JACOBI_ITERATIONS: u32 = 50;
+pub(crate) const JACOBI_ITERATIONS: u32 = 20;
 
 /// Solves `A x = b` from `x = 0` to `|r| <= tolerance |b|` or `max_iterations`.
 pub(crate) fn pcg(
