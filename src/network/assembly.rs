@@ -380,8 +380,7 @@ struct Row {
     box_gradient: f64,
 }
 
-/// The operator and its preconditioner (block Jacobi, or multigrid) at the current
-/// linearisation.
+/// The operator and its block-Jacobi preconditioner at the current linearisation.
 ///
 /// A product `A x` is one pass over the contacts (`s_c = k_c g_c . x`, with the box's sum
 /// `sum_c s_c b_c` taken in the same pass, chunk by chunk) and one over the particles (their
@@ -407,11 +406,6 @@ pub(crate) struct Operator<'a> {
     partials: Vec<f64>,
     /// Scratch: the partial sums of `x . A x` per chunk of particles.
     dots: Vec<f64>,
-    /// The linearisation, for the multigrid's matrix.
-    lin: &'a [Linear],
-    /// The multigrid preconditioner of the particle unknowns, once [`Self::multigrid`] has
-    /// built it (block Jacobi until then).
-    amg: Option<super::linear::amg::Amg>,
 }
 
 impl<'a> Operator<'a> {
@@ -481,20 +475,7 @@ impl<'a> Operator<'a> {
             scratch: vec![0.0; lin.len()],
             partials: vec![0.0; lin.len().div_ceil(par::CHUNK)],
             dots: Vec::new(),
-            lin,
-            amg: None,
         }
-    }
-
-    /// Switches the preconditioner of the particle unknowns from block Jacobi to the
-    /// multigrid V-cycle of [`super::linear::amg`] (built here).
-    pub fn multigrid(&mut self) {
-        self.amg = Some(super::linear::amg::Amg::new(self.set, self.lin, self.drag));
-    }
-
-    /// Whether the preconditioner is the multigrid one.
-    pub fn is_multigrid(&self) -> bool {
-        self.amg.is_some()
     }
 
     /// `y = A x`; returns `x . y` (summed as [`Vector::dot`] sums).
@@ -551,20 +532,14 @@ impl<'a> Operator<'a> {
         par::total(&self.dots) + x.b.iter().zip(&y.b).map(|(a, b)| a * b).sum::<f64>()
     }
 
-    /// `y = M^-1 x`: on the particle unknowns block Jacobi (the inverse 3x3 diagonal blocks)
-    /// or, after [`Self::multigrid`], the multigrid V-cycle; the inverse diagonal on the border
-    /// unknowns.
-    pub fn precondition(&mut self, x: &Vector, y: &mut Vector) {
-        if let Some(amg) = &mut self.amg {
-            amg.apply(&x.p, &mut y.p);
-        } else {
-            let inv = &self.inv_blocks;
-            par::for_each_chunk(&mut y.p, |start, chunk| {
-                for (k, yi) in chunk.iter_mut().enumerate() {
-                    *yi = inv[start + k] * x.p[start + k];
-                }
-            });
-        }
+    /// `y = M^-1 x`, the block-Jacobi preconditioner.
+    pub fn precondition(&self, x: &Vector, y: &mut Vector) {
+        let inv = &self.inv_blocks;
+        par::for_each_chunk(&mut y.p, |start, chunk| {
+            for (k, yi) in chunk.iter_mut().enumerate() {
+                *yi = inv[start + k] * x.p[start + k];
+            }
+        });
         for (w, v) in y.b.iter_mut().enumerate() {
             *v = self.inv_border[w] * x.b[w];
         }

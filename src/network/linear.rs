@@ -6,8 +6,11 @@
 //! iterates, and the iteration count, are the same whatever the thread count. An iteration
 //! is three passes over the particles: the product (with `p . A p` summed in it), the update
 //! of `x` and `r` with `r . r`, the preconditioner and `r . z` all in one, and `p = z + beta p`.
-
-pub(crate) mod amg;
+//!
+//! An aggregation multigrid preconditioner (3x3 blocks, a symmetric Gauss-Seidel V-cycle)
+//! was measured against block Jacobi and not kept: it cut the iterations 4.5 to 9 times on
+//! the pressed random packing, but an iteration with it cost 5 to 7 block-Jacobi ones
+//! (`docs/performance.md`, *A multigrid preconditioner, measured and not kept*).
 
 use super::assembly::{Operator, Vector};
 use super::par;
@@ -36,10 +39,6 @@ fn fit(v: &mut Vector, n: usize, m: usize) {
     v.b.clear();
     v.b.resize(m, 0.0);
 }
-
-/// Block-Jacobi iterations after which a solve that has not converged switches to the
-/// multigrid preconditioner (and restarts the conjugate directions from its iterate).
-pub(crate) const JACOBI_ITERATIONS: u32 = 20;
 
 /// Solves `A x = b` from `x = 0` to `|r| <= tolerance |b|` or `max_iterations`.
 pub(crate) fn pcg(
@@ -82,7 +81,7 @@ pub(crate) fn pcg_in(
     let mut rr = bb;
     let mut it = 0;
     let chunks = n.div_ceil(par::CHUNK);
-    let mut sums = vec![0.0f64; chunks];
+    let mut sums = vec![[0.0f64; 2]; chunks];
     while it < max_iterations && rr > target {
         let pap = op.apply(p, ap);
         if pap.is_nan() || pap <= 0.0 {
@@ -91,23 +90,27 @@ pub(crate) fn pcg_in(
         let alpha = rz / pap;
         let neg = -alpha;
         {
-            // x += alpha p; r -= alpha ap; r . r, chunk by chunk.
+            // x += alpha p; r -= alpha ap; r . r; z = M^-1 r; r . z, chunk by chunk.
+            let inv = &op.inv_blocks;
             let (pp, app) = (&p.p, &ap.p);
             let mut items: Vec<_> =
                 x.p.chunks_mut(par::CHUNK)
                     .zip(r.p.chunks_mut(par::CHUNK))
+                    .zip(z.p.chunks_mut(par::CHUNK))
                     .zip(sums.iter_mut())
                     .collect();
-            par::for_each_item(&mut items, |c, ((xc, rc), s)| {
+            par::for_each_item(&mut items, |c, (((xc, rc), zc), s)| {
                 let start = c * par::CHUNK;
-                let mut sr = 0.0;
+                let (mut sr, mut sz) = (0.0, 0.0);
                 for k in 0..xc.len() {
                     let i = start + k;
                     xc[k] += alpha * pp[i];
                     rc[k] += neg * app[i];
                     sr += rc[k].dot(rc[k]);
+                    zc[k] = inv[i] * rc[k];
+                    sz += rc[k].dot(zc[k]);
                 }
-                **s = sr;
+                **s = [sr, sz];
             });
         }
         for (v, pv) in x.b.iter_mut().zip(&p.b) {
@@ -116,20 +119,15 @@ pub(crate) fn pcg_in(
         for (v, av) in r.b.iter_mut().zip(&ap.b) {
             *v += neg * av;
         }
-        rr = par::total(&sums) + r.b.iter().zip(&r.b).map(|(a, b)| a * b).sum::<f64>();
-        it += 1;
-        if it == JACOBI_ITERATIONS && rr > target && !op.is_multigrid() {
-            // Block Jacobi is not enough: restart from here with the multigrid.
-            op.multigrid();
-            op.precondition(r, z);
-            p.clone_from(z);
-            rz = r.dot(z);
-            continue;
+        for (w, v) in z.b.iter_mut().enumerate() {
+            *v = op.inv_border[w] * r.b[w];
         }
-        op.precondition(r, z);
-        let rz_new = r.dot(z);
+        let [pr, pz] = sums.iter().fold([0.0, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
+        rr = pr + r.b.iter().zip(&r.b).map(|(a, b)| a * b).sum::<f64>();
+        let rz_new = pz + r.b.iter().zip(&z.b).map(|(a, b)| a * b).sum::<f64>();
         p.xpay(z, rz_new / rz);
         rz = rz_new;
+        it += 1;
     }
     Solved {
         iterations: it,
