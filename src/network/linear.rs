@@ -6,6 +6,11 @@
 //! iterates, and the iteration count, are the same whatever the thread count. An iteration
 //! is three passes over the particles: the product (with `p . A p` summed in it), the update
 //! of `x` and `r` with `r . r`, the preconditioner and `r . z` all in one, and `p = z + beta p`.
+//!
+//! An aggregation multigrid preconditioner (3x3 blocks, a symmetric Gauss-Seidel V-cycle)
+//! was measured against block Jacobi and not kept: it cut the iterations 4.5 to 9 times on
+//! the pressed random packing, but an iteration with it cost 5 to 7 block-Jacobi ones
+//! (`docs/performance.md`, *A multigrid preconditioner, measured and not kept*).
 
 use super::assembly::{Operator, Vector};
 use super::par;
