@@ -156,7 +156,7 @@ impl ContactModel for KelvinVoigt {
                     form: Form::of(&params),
                 }
             }
-            Damping::None | Damping::Coefficient(_) => self.clone(),
+            Damping::None | Damping::Coefficient(_) => *self,
         }
     }
 
