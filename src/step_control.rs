@@ -28,6 +28,7 @@
 /// assert!(!accepted && dt < 1.0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepController {
     /// Order of the error estimate: the local error grows as `dt^(order + 1)`.
     pub order: u32,

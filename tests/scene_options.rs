@@ -351,7 +351,8 @@ fn quasi_static_scenes_take_the_solver_defaults_and_the_scene_settings() {
     assert_eq!(q.params.max_newton_iterations, d.max_newton_iterations);
     assert_eq!(q.params.skin, scene.skin);
     assert_eq!(q.params.temperature.value(0.0), 1673.0);
-    assert_eq!(scene.checkpoint_interval, 0.0);
+    // Checkpoints as in a dynamic scene: every end_time / 20 by default.
+    assert_eq!(scene.checkpoint_interval, scene.end_time / 20.0);
     assert!(matches!(scene.walls[1].1, WallMotion::Servo { .. }));
     // A stress-controlled box needs only its stress.
     let periodic = text(&format!("{SINTERING}[numerics]\nmodel = \"quasi-static\"\n")).replace(
@@ -509,13 +510,12 @@ fn bad_numerics_keys_name_key_value_and_range() {
         )),
         "[walls.z_max] gain is missing",
     );
-    // No checkpoint for the quasi-static solver.
-    assert_error(
-        &text(&format!(
-            "{SINTERING}[numerics]\nmodel = \"quasi-static\"\n[output]\ncheckpoint_interval = 1e-4\n"
-        )),
-        "[output] checkpoint_interval is not used with [numerics] model = \"quasi-static\"",
-    );
+    // The quasi-static solver writes checkpoints as the dynamic one does.
+    let every = build(&text(&format!(
+        "{SINTERING}[numerics]\nmodel = \"quasi-static\"\n[output]\ncheckpoint_interval = 1e-4\n"
+    )))
+    .unwrap();
+    assert_eq!(every.checkpoint_interval, 1e-4);
     // A blend whose ramp does not end before end_time.
     assert_error(
         &text(&BLEND.replace("start = 2e-4", "start = 2e-3"))

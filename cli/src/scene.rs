@@ -24,10 +24,11 @@ use crate::failure::{Failure, input};
 use crate::input::read_toml;
 use crate::progress::Progress as Meter;
 use anyhow::{Context as _, anyhow};
-use checkpoint::{Identity, Progress};
+use checkpoint::{Identity, Progress, Saved};
 use files::{Lock, write_atomic};
 use sinterdem::ContactModel;
 use sinterdem::neighbour::Domain;
+use sinterdem::network::NetworkSolver;
 use sinterdem::solver::Solver;
 use sinterdem::solver::output::{NetworkRecord, SeriesRecord, SeriesWriter, write_pvd, write_vtu};
 use sinterdem::solver::packing::Packing;
@@ -99,7 +100,7 @@ struct Run<'a> {
 }
 
 impl LawVisitor for Run<'_> {
-    type Output = anyhow::Result<Summary>;
+    type Output = Result<Summary, Failure>;
 
     fn visit<L: ContactModel>(self, law: L) -> Self::Output {
         match &self.scene.wall_law {
@@ -115,9 +116,6 @@ struct Outputs<'a> {
     identity: &'a Identity,
     series: SeriesWriter<BufWriter<File>>,
     progress: Progress,
-    /// The quasi-static figures of each row of `progress.records` (`None`: a dynamic row),
-    /// for the chart; empty in a dynamic run.
-    network: Vec<Option<NetworkRecord>>,
 }
 
 impl Outputs<'_> {
@@ -149,7 +147,7 @@ impl Outputs<'_> {
         self.series.flush().map_err(&io)?;
         self.progress.records.push(r);
         if self.series.has_network_columns() {
-            self.network.push(step);
+            self.progress.network.push(step);
         }
         Ok(())
     }
@@ -170,11 +168,29 @@ impl Outputs<'_> {
         write_pvd_file(self.dir, &self.progress.snapshots)
     }
 
-    /// Writes the checkpoint of this moment: the series synced to disk first, so the
-    /// checkpoint never counts a byte the file could lose.
+    /// Writes the checkpoint of this moment of the dynamic solver.
     fn checkpoint<L: ContactModel, W: ContactModel>(
         &mut self,
         solver: &Solver<L, W>,
+        finished: bool,
+    ) -> anyhow::Result<()> {
+        self.write_checkpoint(&Saved::Dynamic(solver.checkpoint()), finished)
+    }
+
+    /// Writes the checkpoint of this moment of the quasi-static solver.
+    fn checkpoint_network<L: ContactModel, W: ContactModel>(
+        &mut self,
+        net: &NetworkSolver<L, W>,
+        finished: bool,
+    ) -> anyhow::Result<()> {
+        self.write_checkpoint(&Saved::QuasiStatic(net.checkpoint()), finished)
+    }
+
+    /// Writes the checkpoint `saved` of this moment: the series synced to disk first, so the
+    /// checkpoint never counts a byte the file could lose.
+    fn write_checkpoint<S: serde::Serialize, WS: serde::Serialize>(
+        &mut self,
+        saved: &Saved<S, WS>,
         finished: bool,
     ) -> anyhow::Result<()> {
         let io = self.io();
@@ -183,7 +199,7 @@ impl Outputs<'_> {
         out.get_ref().sync_data().map_err(&io)?;
         self.progress.series_bytes = out.stream_position().map_err(io)?;
         self.progress.finished = finished;
-        let bytes = checkpoint::encode(self.identity, &self.progress, &solver.checkpoint())?;
+        let bytes = checkpoint::encode(self.identity, &self.progress, saved)?;
         write_atomic(self.dir, checkpoint::FILE, &bytes)
     }
 }
@@ -248,10 +264,11 @@ fn new_outputs<'a>(ctx: &Run<'a>) -> anyhow::Result<Outputs<'a>> {
         dir: ctx.dir,
         identity: ctx.identity,
         series,
-        network: Vec::new(),
         progress: Progress {
             series_bytes: 0,
             records: Vec::new(),
+            network: Vec::new(),
+            quasi_static: None,
             snapshots: Vec::new(),
             next_series: scene.series_interval,
             next_snapshot: scene.snapshot_interval,
@@ -262,34 +279,89 @@ fn new_outputs<'a>(ctx: &Run<'a>) -> anyhow::Result<Outputs<'a>> {
     })
 }
 
-/// The solver and outputs of the checkpoint, the directory rolled back to it.
-fn resume<'a, L: ContactModel, W: ContactModel>(
-    ctx: &Run<'a>,
-    law: L,
-    wall_law: W,
-) -> anyhow::Result<(Solver<L, W>, Outputs<'a>)> {
+/// The progress and solver state of the scene's checkpoint. Whatever is wrong with it (a
+/// state that does not decode) is bad input: nothing has been written yet.
+fn read_checkpoint<S: serde::de::DeserializeOwned, WS: serde::de::DeserializeOwned>(
+    ctx: &Run<'_>,
+) -> Result<(Progress, Saved<S, WS>), Failure> {
+    checkpoint::read(&ctx.dir.join(checkpoint::FILE), ctx.identity).map_err(input)
+}
+
+/// A checkpoint's solver state that the solver refused on restore: bad input, nothing
+/// written yet.
+fn refused_state(ctx: &Run<'_>, e: impl std::error::Error + Send + Sync + 'static) -> Failure {
     let path = ctx.dir.join(checkpoint::FILE);
-    let (progress, saved) = checkpoint::read::<L::State, W::State>(&path, ctx.identity)?;
-    let solver = Solver::restore_with_wall_law(law, wall_law, saved)
-        .with_context(|| format!("{}: the solver state", path.display()))?;
+    input(anyhow::Error::new(e).context(format!("{}: the solver state", path.display())))
+}
+
+/// Refuses a restored solver of `particles` particles and `walls` walls that does not fit
+/// the scene's packing: bad input, nothing written yet.
+fn check_fits(ctx: &Run<'_>, particles: usize, walls: usize) -> Result<(), Failure> {
+    let (n, w) = (ctx.packing.radii.len(), ctx.scene.walls.len());
+    if (particles, walls) != (n, w) {
+        return Err(input(anyhow!(
+            "{}: the solver state holds {particles} particles and {walls} walls, the scene {n} and {w}: \
+             it is not a checkpoint of this scene's packing",
+            ctx.dir.join(checkpoint::FILE).display()
+        )));
+    }
+    Ok(())
+}
+
+/// A state of the wrong solver in the checkpoint: bad input.
+fn wrong_solver(ctx: &Run<'_>, found: &str, expected: &str) -> Failure {
+    input(anyhow!(
+        "{}: it holds the {found} solver's state, where this scene continues with the {expected} solver",
+        ctx.dir.join(checkpoint::FILE).display()
+    ))
+}
+
+/// Says on stderr where a resumed run goes on from: time `t`, step `steps`, with which solver.
+fn announce(ctx: &Run<'_>, t: f64, steps: u64, solver: &str) {
+    eprintln!(
+        "scene {}: resumed from the checkpoint at t = {t:.6e} s, step {steps}, with the {solver}",
+        ctx.scene.name
+    );
+}
+
+/// The outputs of the checkpoint `progress`, the directory rolled back to it.
+fn resume_outputs<'a>(ctx: &Run<'a>, progress: Progress) -> anyhow::Result<Outputs<'a>> {
     let file = files::roll_back(ctx.dir, &progress, |s| write_pvd_file(ctx.dir, s))?;
-    let series = SeriesWriter::resume(
+    let (out, names, rows) = (
         BufWriter::new(file),
-        &ctx.scene.wall_names(),
+        ctx.scene.wall_names(),
         progress.records.len(),
-    )?;
-    let out = Outputs {
+    );
+    let series = match ctx.scene.model {
+        Model::QuasiStatic(_) => SeriesWriter::resume_with_network_columns(out, &names, rows)?,
+        _ => SeriesWriter::resume(out, &names, rows)?,
+    };
+    Ok(Outputs {
         dir: ctx.dir,
         identity: ctx.identity,
         series,
         progress,
-        network: Vec::new(),
+    })
+}
+
+/// The dynamic solver and outputs of the checkpoint, the directory rolled back to it.
+fn resume<'a, L: ContactModel, W: ContactModel>(
+    ctx: &Run<'a>,
+    law: L,
+    wall_law: W,
+) -> Result<(Solver<L, W>, Outputs<'a>), Failure> {
+    let (progress, saved) = read_checkpoint::<L::State, W::State>(ctx)?;
+    let Saved::Dynamic(saved) = saved else {
+        return Err(wrong_solver(ctx, "quasi-static", "dynamic"));
     };
-    Ok((solver, out))
+    let solver = Solver::restore_with_wall_law(law, wall_law, saved).map_err(|e| refused_state(ctx, e))?;
+    check_fits(ctx, solver.particles().len(), solver.walls().len())?;
+    announce(ctx, solver.time(), solver.steps(), "dynamic solver");
+    Ok((solver, resume_outputs(ctx, progress)?))
 }
 
 /// The run, monomorphised for the scene's law and wall law.
-fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> anyhow::Result<Summary> {
+fn run<L: ContactModel, W: ContactModel>(ctx: &Run<'_>, law: L, wall_law: W) -> Result<Summary, Failure> {
     if let Model::QuasiStatic(q) = &ctx.scene.model {
         return quasi::run(ctx, law, wall_law, q);
     }
@@ -342,7 +414,7 @@ fn finish_outputs(
         let bytes = vtu().map_err(out.io())?;
         out.snapshot_bytes(time, &bytes)?;
     }
-    write_chart(scene, &out.progress.records, &out.network, out.dir)
+    write_chart(scene, &out.progress.records, &out.progress.network, out.dir)
 }
 
 /// Moves the next series, snapshot or checkpoint time `next` past `t` by `interval`s.
@@ -390,9 +462,7 @@ fn dynamic_loop<L: ContactModel, W: ContactModel>(
         }
         let signal = ctx.signal.load(Ordering::Relaxed);
         if signal != 0 {
-            if matches!(scene.model, Model::Dynamic) {
-                out.checkpoint(solver, false)?;
-            }
+            out.checkpoint(solver, false)?;
             return Ok(Stop::Interrupted(signal));
         }
         if solver.steps().is_multiple_of(64) {
@@ -595,12 +665,6 @@ fn print_summary(scene: &Scene, packing: &Packing, s: &Summary, dir: &Path) {
 /// Loads, checks and generates the scene (bad input: exit status 2), then runs it.
 pub fn main(args: &Args) -> Result<(), Failure> {
     let scene = load(&args.file).map_err(input)?;
-    if args.resume && matches!(scene.model, Model::QuasiStatic(_)) {
-        return Err(input(anyhow!(
-            "{}: --resume: a scene with [numerics] model = \"quasi-static\" writes no checkpoint, so it cannot be resumed (run it again with --overwrite)",
-            args.file.display()
-        )));
-    }
     let t0 = Instant::now();
     let packing = scene
         .packing
@@ -669,17 +733,10 @@ pub fn main(args: &Args) -> Result<(), Failure> {
         Stop::Interrupted(sig) => {
             let t = summary.records.last().map_or(0.0, |r| r.time);
             let steps = summary.steps;
-            let error = if matches!(scene.model, Model::QuasiStatic(_)) {
-                anyhow!(
-                    "interrupted by signal {sig} at t = {t:.6e} s after step {steps}: the outputs so far are written; \
-                     a quasi-static run writes no checkpoint and cannot be resumed"
-                )
-            } else {
-                anyhow!(
-                    "interrupted by signal {sig} at t = {t:.6e} s after step {steps}: checkpoint written to {}; continue with --resume",
-                    saved.display()
-                )
-            };
+            let error = anyhow!(
+                "interrupted by signal {sig} at t = {t:.6e} s after step {steps}: checkpoint written to {}; continue with --resume",
+                saved.display()
+            );
             Err(Failure {
                 status: 128 + sig as u8,
                 error,

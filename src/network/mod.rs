@@ -42,12 +42,16 @@
 //! ```
 
 mod assembly;
+#[cfg(feature = "serde")]
+mod checkpoint;
 mod linear;
 mod newton;
 mod observe;
 mod par;
 mod regularise;
 
+#[cfg(feature = "serde")]
+pub use checkpoint::{NETWORK_CHECKPOINT_LAYOUT, NetworkCheckpoint};
 #[doc(hidden)]
 pub use linear::LinearSystem;
 pub use regularise::{DEFAULT_DRAG_RATIO, DEFAULT_SMALLEST_NECK};
@@ -69,6 +73,7 @@ use thiserror::Error;
 /// params.skin = 1e-6;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct NetworkParams {
     /// Local error per step relative to each contact's overlap, estimated by step doubling, in
@@ -208,6 +213,7 @@ impl NetworkParams {
 
 /// What the last accepted step took: the figures of the quasi-static columns of the series.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepReport {
     /// Largest out-of-balance force on a particle or servo wall at the end of the step, over
     /// the largest contact force (dimensionless).
@@ -255,6 +261,17 @@ pub enum NetworkError {
         dt: f64,
         /// What failed last.
         reason: &'static str,
+    },
+    /// A checkpoint given to [`NetworkSolver::restore`] does not fit the laws, itself or this
+    /// version.
+    #[error("the checkpoint does not fit: {what} is {found}, expected {expected}")]
+    Checkpoint {
+        /// What does not fit (for example "law" or "checkpoint layout").
+        what: &'static str,
+        /// What the checkpoint holds.
+        found: String,
+        /// What would fit.
+        expected: String,
     },
 }
 
@@ -320,24 +337,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         params: NetworkParams,
     ) -> Result<Self, NetworkError> {
         params.validate()?;
-        if params.box_stress.is_some() {
-            if domain.periodic() != [true; 3] {
-                return Err(ParameterError::new(
-                    "box_stress periodic axes",
-                    domain.periodic().iter().filter(|p| **p).count() as f64,
-                    "3: a stress-controlled box needs every axis periodic",
-                )
-                .into());
-            }
-            if !walls.is_empty() {
-                return Err(ParameterError::new(
-                    "box_stress walls",
-                    walls.len() as f64,
-                    "0: a stress-controlled box and walls are not combined",
-                )
-                .into());
-            }
-        }
+        check_box(&params, &domain, &walls)?;
         crate::solver::check_placement(&particles, &domain)?;
         let n = particles.len();
         let list = VerletList::new(params.skin)?;
@@ -649,6 +649,27 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             }
         }
     }
+}
+
+/// A stress-controlled box needs every axis periodic and no walls.
+fn check_box(params: &NetworkParams, domain: &Domain, walls: &[Wall]) -> Result<(), ParameterError> {
+    if params.box_stress.is_some() {
+        if domain.periodic() != [true; 3] {
+            return Err(ParameterError::new(
+                "box_stress periodic axes",
+                domain.periodic().iter().filter(|p| **p).count() as f64,
+                "3: a stress-controlled box needs every axis periodic",
+            ));
+        }
+        if !walls.is_empty() {
+            return Err(ParameterError::new(
+                "box_stress walls",
+                walls.len() as f64,
+                "0: a stress-controlled box and walls are not combined",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// How many steps ahead [`NetworkSolver::release_opening`] lets an opening contact go.

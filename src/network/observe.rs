@@ -13,6 +13,7 @@ use glam::DVec3;
 
 /// Contact statistics of the last accepted step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct Stats {
     pub contacts: usize,
     pub wall_contacts: usize,

@@ -1557,7 +1557,7 @@ pub(crate) fn check_placement(p: &Particles, domain: &Domain) -> Result<(), Solv
 }
 
 /// `index_by_id[id]`: where particle `id` sits in `ids`.
-fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
+pub(crate) fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
     let mut index = vec![u32::MAX; ids.len()];
     for (k, &id) in ids.iter().enumerate() {
         match index.get_mut(id as usize) {

@@ -520,6 +520,30 @@ impl<W: Write> SeriesWriter<W> {
         Ok(writer)
     }
 
+    /// [`resume`](Self::resume) for a series with the quasi-static [`NETWORK_SERIES`] columns
+    /// ([`with_network_columns`](Self::with_network_columns)): writes no header.
+    ///
+    /// ```
+    /// use sinterdem::solver::output::SeriesWriter;
+    /// let series = SeriesWriter::resume_with_network_columns(Vec::new(), &["z_max"], 7)?;
+    /// assert!(series.has_network_columns());
+    /// assert_eq!(series.columns().last().map(String::as_str), Some("linear_iterations"));
+    /// assert!(series.into_inner().is_empty());
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`with_wall_names`](Self::with_wall_names).
+    pub fn resume_with_network_columns<S: AsRef<str>>(
+        out: W,
+        wall_names: &[S],
+        rows: usize,
+    ) -> io::Result<Self> {
+        let mut writer = Self::resume(out, wall_names, rows)?;
+        writer.network = true;
+        Ok(writer)
+    }
+
     /// A writer that goes on with a series whose header and first `rows` rows `out` already
     /// holds (a run restarted from a checkpoint, its file cut back to that row): writes no
     /// header.

@@ -506,15 +506,6 @@ impl SceneSpec {
             fixed => fixed,
         };
         let checkpoint_interval = match o.checkpoint_interval {
-            Some(_) if matches!(model, Model::QuasiStatic(_)) => {
-                return Err(SpecError::unused(
-                    "output",
-                    Some("checkpoint_interval"),
-                    "with [numerics] model = \"quasi-static\" (the quasi-static solver writes no \
-                     checkpoint: such a run cannot be resumed)",
-                ));
-            }
-            None if matches!(model, Model::QuasiStatic(_)) => 0.0,
             Some(v) => check(
                 "output",
                 "checkpoint_interval",

@@ -3,22 +3,25 @@
 //!
 //! Layout (little-endian): `SDEMCKPT`, the format version (u32), the payload length (u64),
 //! the FNV-1a 64 hash of the payload (u64), then the payload: the [`Identity`], the
-//! [`Progress`] and the solver's [`SolverCheckpoint`], each in bincode's fixed-width encoding
+//! [`Progress`] and the solver's state ([`Saved`]: the dynamic solver's [`SolverCheckpoint`]
+//! or the quasi-static solver's [`NetworkCheckpoint`]), each in bincode's fixed-width encoding
 //! (an `f64` is its 8 bytes, so every value comes back bit for bit). bincode is in the command
 //! only: the library stays at serde derives, and bincode 1 is one small crate with no other
 //! dependency.
 
 use anyhow::{Context as _, bail};
 use serde::{Deserialize, Serialize};
+use sinterdem::network::NetworkCheckpoint;
 use sinterdem::solver::SolverCheckpoint;
-use sinterdem::solver::output::SeriesRecord;
+use sinterdem::solver::output::{NetworkRecord, SeriesRecord};
 use std::path::Path;
 
 /// The file name in the scene's output directory.
 pub const FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8; 8] = b"SDEMCKPT";
-/// Raised whenever the payload changes shape.
-const FORMAT: u32 = 1;
+/// Raised whenever the payload changes shape (2: the solver state tagged dynamic or
+/// quasi-static, the quasi-static figures in the progress).
+const FORMAT: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a, 64 bits: enough to catch a torn or altered file, and a few lines.
@@ -31,7 +34,7 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 /// What a checkpoint belongs to; a resume refuses one that differs, saying in what.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Identity {
-    /// The command and library version and the solver's checkpoint layout.
+    /// The command and library version and the solvers' checkpoint layouts.
     pub version: String,
     /// The scene's name.
     pub scene: String,
@@ -48,9 +51,10 @@ impl Identity {
     pub fn of(scene: &sinterdem::spec::Scene, text: &[u8]) -> Self {
         Self {
             version: format!(
-                "sinterdem {} (checkpoint layout {})",
+                "sinterdem {} (checkpoint layout {}, quasi-static layout {})",
                 env!("CARGO_PKG_VERSION"),
-                sinterdem::solver::CHECKPOINT_LAYOUT
+                sinterdem::solver::CHECKPOINT_LAYOUT,
+                sinterdem::network::NETWORK_CHECKPOINT_LAYOUT
             ),
             scene: scene.name.clone(),
             law: scene.law.name().to_owned(),
@@ -102,6 +106,11 @@ pub struct Progress {
     pub series_bytes: u64,
     /// Every row written so far (the chart and the summary of a resumed run need them all).
     pub records: Vec<SeriesRecord>,
+    /// The quasi-static figures of each row of `records` (`None`: a row of the dynamic
+    /// solver), for the chart; empty in a dynamic run.
+    pub network: Vec<Option<NetworkRecord>>,
+    /// What the quasi-static solver did so far (`None` before it took over), for the summary.
+    pub quasi_static: Option<super::quasi::Totals>,
     /// The snapshots written so far, `(time, file)`: what the PVD lists.
     pub snapshots: Vec<(f64, String)>,
     /// Time of the next series row, snapshot and checkpoint, s.
@@ -116,11 +125,22 @@ pub struct Progress {
     pub finished: bool,
 }
 
+/// The solver's state in a checkpoint file: the dynamic solver's, or the quasi-static
+/// solver's (a scene under `[numerics] model = "quasi-static"`; a blend scene's is the dynamic
+/// one's before its hand-over).
+#[derive(Debug, Serialize, Deserialize)]
+pub enum Saved<S, WS> {
+    /// The dynamic solver.
+    Dynamic(SolverCheckpoint<S, WS>),
+    /// The quasi-static solver.
+    QuasiStatic(NetworkCheckpoint<S, WS>),
+}
+
 /// The bytes of a checkpoint file.
 pub fn encode<S: Serialize, WS: Serialize>(
     identity: &Identity,
     progress: &Progress,
-    solver: &SolverCheckpoint<S, WS>,
+    solver: &Saved<S, WS>,
 ) -> anyhow::Result<Vec<u8>> {
     let mut payload = Vec::new();
     bincode::serialize_into(&mut payload, identity)?;
@@ -178,7 +198,7 @@ pub fn read_progress(path: &Path, identity: &Identity) -> anyhow::Result<Progres
 pub fn read<S: serde::de::DeserializeOwned, WS: serde::de::DeserializeOwned>(
     path: &Path,
     identity: &Identity,
-) -> anyhow::Result<(Progress, SolverCheckpoint<S, WS>)> {
+) -> anyhow::Result<(Progress, Saved<S, WS>)> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut rest = payload(&bytes, identity, path)?;
     let progress = bincode::deserialize_from(&mut rest)?;
