@@ -409,14 +409,11 @@ fn a_quasi_static_scene_runs_from_a_data_file_and_writes_the_dynamic_outputs() {
     ] {
         assert!(dir.join(file).is_file(), "{file}");
     }
-    // No checkpoint, and --resume says why.
-    assert!(!dir.join("two/checkpoint.bin").exists());
+    // The checkpoint of the finished run: --resume has nothing left to do.
+    assert!(dir.join("two/checkpoint.bin").is_file());
     let out = run(&["scene", path(&scene), "--resume"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert_contains(
-        &text(&out.stderr),
-        &[path(&scene), "--resume", "quasi-static", "no checkpoint"],
-    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_contains(&text(&out.stdout), &["is finished", "nothing to resume"]);
 }
 
 #[test]
@@ -514,8 +511,8 @@ fn bad_new_scene_options_exit_2_naming_file_key_value_and_range_and_write_nothin
             vec!["unknown variant `glue`", "`kelvin-voigt`", "`scene`"],
         ),
         (
-            good.replace("[output]", "[output]\ncheckpoint_interval = 1e-3\n"),
-            vec!["[output] checkpoint_interval is not used with [numerics] model = \"quasi-static\""],
+            good.replace("[output]", "[output]\ncheckpoint_interval = -1e-3\n"),
+            vec!["[output] checkpoint_interval = -0.001 is out of range"],
         ),
     ];
     for (file, needles) in cases {

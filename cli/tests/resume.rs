@@ -1,7 +1,9 @@
 //! `sinterdem scene --resume`: runs killed (SIGKILL) at several moments and resumed write the
 //! same bytes, in every output file, as a run that was never stopped; SIGINT checkpoints and
 //! exits 130; checkpoints of another scene, law or file and torn checkpoints are refused; a
-//! live run's directory is refused and a dead run's lock taken over.
+//! live run's directory is refused and a dead run's lock taken over. The same for scenes
+//! under `[numerics] model = "quasi-static"`: a box held at a stress, servo walls, and a blend
+//! scene resumed before and after its hand-over to the quasi-static solver.
 //!
 //! Each scene writes to `out/` under the working directory the test gives it, so the same
 //! scene file (same bytes, same checkpoint identity) runs in several directories.
@@ -137,7 +139,21 @@ fn assert_same_files(reference: &Path, resumed: &Path) -> usize {
 /// Runs the scene uninterrupted, then again killed with SIGKILL once `series.csv` has each
 /// of `kill_rows` lines and resumed after each kill; compares every output byte for byte.
 fn killed_and_resumed_match(test: &str, scene_text: &str, name: &str, kill_rows: &[usize]) {
+    killed_and_resumed_match_with(test, scene_text, &[], name, kill_rows);
+}
+
+/// [`killed_and_resumed_match`] for a scene beside the files `beside` (name, text).
+fn killed_and_resumed_match_with(
+    test: &str,
+    scene_text: &str,
+    beside: &[(&str, String)],
+    name: &str,
+    kill_rows: &[usize],
+) {
     let root = scratch(test);
+    for (file, text) in beside {
+        std::fs::write(root.join(file), text).unwrap();
+    }
     let scene = scene_file(&root, scene_text);
     let reference = root.join("reference");
     let out = run(&reference, &scene, &[]);
@@ -341,4 +357,232 @@ fn sigterm_checkpoints_and_exits_143() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     // The header and the 101 rows of the whole run, none twice.
     assert_eq!(rows(&dir), 102);
+}
+
+// ------------------------------------------------------------------------------------------
+// Quasi-static scenes
+// ------------------------------------------------------------------------------------------
+
+/// A LAMMPS data file of 32 spheres of radius 10 um on a face-centred cubic lattice of 2^3
+/// cells (periodic in x and y), each touching its neighbours with the overlap of a neck of
+/// 1.5 um, moved by up to 2 % of that overlap per axis: lowest layer at `z0`, the box
+/// `[0, top]` in z (`None`: periodic, two cells high), `count` of its spheres.
+fn fcc_data(z0: f64, top: Option<f64>, count: usize) -> String {
+    let r = 10e-6;
+    let u0 = (0.15 * r) * (0.15 * r) / (2.0 * r);
+    let a = (2.0 * r - u0) * 2f64.sqrt();
+    let basis = [
+        [0.25, 0.25, 0.0],
+        [0.75, 0.75, 0.0],
+        [0.75, 0.25, 0.5],
+        [0.25, 0.75, 0.5],
+    ];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut jitter = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * 0.02 * u0
+    };
+    let mut atoms = Vec::new();
+    for k in 0..2 {
+        for j in 0..2 {
+            for i in 0..2 {
+                for b in basis {
+                    let x = (f64::from(i) + b[0]) * a + jitter();
+                    let y = (f64::from(j) + b[1]) * a + jitter();
+                    let z = (f64::from(k) + b[2]) * a + z0 + jitter();
+                    atoms.push(format!(
+                        "{} 1 {:e} 5900 {x:e} {y:e} {z:e}",
+                        atoms.len() + 1,
+                        2.0 * r
+                    ));
+                }
+            }
+        }
+    }
+    atoms.truncate(count);
+    format!(
+        "fcc\n\n{} atoms\n1 atom types\n\n0 {:e} xlo xhi\n0 {:e} ylo yhi\n0 {:e} zlo zhi\n\nAtoms # sphere\n\n{}\n",
+        atoms.len(),
+        2.0 * a,
+        2.0 * a,
+        top.unwrap_or(2.0 * a),
+        atoms.join("\n")
+    )
+}
+
+/// The FCC edge of [`fcc_data`] and its overlap.
+fn fcc_edge() -> (f64, f64) {
+    let r = 10e-6;
+    let u0 = (0.15 * r) * (0.15 * r) / (2.0 * r);
+    ((2.0 * r - u0) * 2f64.sqrt(), u0)
+}
+
+/// The lattice in a periodic box whose mean stress is held at 5 MPa, sintering quasi-statically
+/// from the start; the chart shows the residual column (the quasi-static figures of every row).
+const QS_BOX: &str = "name = \"qs_box\"\n[packing]\ndata = \"box.data\"\n[box]\nperiodic = [true, true, true]\n\
+    stress = 5e6\n[law]\nkind = \"sintering\"\n[law.sintering]\nstiffness = 1e9\n\
+    [process]\nend_time = 1000.0\ntemperature = 1673.0\n[numerics]\nmodel = \"quasi-static\"\n\
+    [output]\ndirectory = \"out\"\nseries_interval = 10.0\nsnapshot_interval = 250.0\n\
+    checkpoint_interval = 100.0\nchart_y = [\"residual\"]\n";
+
+fn box_data() -> String {
+    fcc_data(0.25 * fcc_edge().0, None, 32)
+}
+
+/// The lattice between a fixed wall and a servo punch at 5 MPa (the walls sinter to the
+/// spheres: `[walls] law = "scene"`).
+const QS_WALLS: &str = "name = \"qs_walls\"\n[packing]\ndata = \"walls.data\"\n[box]\nperiodic = [true, true, false]\n\
+    [walls]\nlaw = \"scene\"\n[walls.z_max]\nmotion = \"servo\"\npressure = 5e6\n\
+    [law]\nkind = \"sintering\"\n[law.sintering]\nstiffness = 1e9\n\
+    [process]\nend_time = 1000.0\ntemperature = 1673.0\n[numerics]\nmodel = \"quasi-static\"\n\
+    [output]\ndirectory = \"out\"\nseries_interval = 10.0\nsnapshot_interval = 250.0\n\
+    checkpoint_interval = 100.0\n";
+
+fn walls_data() -> String {
+    let (a, u0) = fcc_edge();
+    let r = 10e-6;
+    let z0 = r - 0.5 * u0;
+    fcc_data(z0, Some(z0 + 1.5 * a + r - 0.5 * u0), 32)
+}
+
+/// The lattice in a box at 5 MPa, a blend: Kelvin-Voigt and the blend dynamically to the
+/// ramp's end at 2e-4 s (rows 0 to 4), the quasi-static solver from there (rows 5 to 40).
+const QS_BLEND: &str = "name = \"qs_blend\"\n[packing]\ndata = \"box.data\"\n[box]\nperiodic = [true, true, true]\n\
+    stress = 5e6\ngain = 1e-6\nmax_strain_per_step = 1e-5\n[law]\nkind = \"blend\"\n\
+    [law.kelvin_voigt]\nstiffness = 1e5\ndamping_ratio = 0.7\n\
+    [law.sintering]\nstiffness = 1e5\nelastic_damping_ratio = 0.7\ntime_scale = 3e5\n\
+    [law.blend]\nramp = \"time\"\nstart = 1e-4\nwidth = 1e-4\n\
+    [process]\nend_time = 2e-3\ntemperature = 1673.0\n\
+    [numerics]\nmodel = \"quasi-static\"\nmass_scaling = 1e5\nsafety_factor = 0.25\n\
+    [output]\ndirectory = \"out\"\nseries_interval = 5e-5\nsnapshot_interval = 5e-4\n\
+    checkpoint_interval = 1e-4\n";
+
+#[test]
+fn a_quasi_static_box_killed_three_times_and_resumed_writes_the_same_bytes() {
+    killed_and_resumed_match_with(
+        "qs-box",
+        QS_BOX,
+        &[("box.data", box_data())],
+        "qs_box",
+        &[3, 30, 70],
+    );
+}
+
+#[test]
+fn quasi_static_servo_walls_killed_three_times_and_resumed_write_the_same_bytes() {
+    killed_and_resumed_match_with(
+        "qs-walls",
+        QS_WALLS,
+        &[("walls.data", walls_data())],
+        "qs_walls",
+        &[3, 30, 70],
+    );
+}
+
+/// SIGINT once `series.csv` has `lines` lines: exit 130, a checkpoint of that moment; the
+/// resume says which solver it goes on with, and the files come out as the reference's.
+fn interrupted_and_resumed(root: &Path, scene: &Path, name: &str, lines: usize, solver: &str) {
+    let work = root.join(format!("interrupted-{lines}"));
+    let dir = work.join("out").join(name);
+    let mut child = spawn(&work, scene, &[]);
+    assert!(wait_for_rows(&mut child, &dir, lines), "the run ended too soon");
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_whole(&dir);
+    let out = run(&work, scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains(&format!("with the {solver}")), "{stderr}");
+    let bytes = assert_same_files(&root.join("reference/out").join(name), &dir);
+    eprintln!("{name}: interrupted at line {lines}, resumed with the {solver}: {bytes} bytes identical");
+}
+
+#[test]
+fn a_blend_scene_resumed_before_and_after_its_hand_over_writes_the_same_bytes() {
+    let root = scratch("qs-blend");
+    std::fs::write(root.join("box.data"), box_data()).unwrap();
+    let scene = scene_file(&root, QS_BLEND);
+    let reference = root.join("reference");
+    let out = run(&reference, &scene, &[]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("quasi-static from t = 2.0000e-4 s"),
+        "{}",
+        text(&out.stdout)
+    );
+    // Line 3 holds the row of 1e-4 s (dynamic); line 20 that of 9e-4 s (quasi-static).
+    interrupted_and_resumed(
+        &root,
+        &scene,
+        "qs_blend",
+        3,
+        "dynamic solver (before the hand-over",
+    );
+    interrupted_and_resumed(&root, &scene, "qs_blend", 20, "quasi-static solver");
+}
+
+#[test]
+fn a_quasi_static_box_interrupted_by_sigint_resumes_to_the_same_bytes() {
+    let root = scratch("qs-sigint");
+    std::fs::write(root.join("box.data"), box_data()).unwrap();
+    let scene = scene_file(&root, QS_BOX);
+    assert!(run(&root.join("reference"), &scene, &[]).status.success());
+    interrupted_and_resumed(&root, &scene, "qs_box", 40, "quasi-static solver");
+}
+
+#[test]
+fn quasi_static_checkpoints_that_are_torn_or_of_another_scene_are_refused_and_nothing_written() {
+    let root = scratch("qs-refused");
+    std::fs::write(root.join("box.data"), box_data()).unwrap();
+    let scene = scene_file(&root, QS_BOX);
+    let work = root.join("work");
+    let dir = work.join("out/qs_box");
+    let mut child = spawn(&work, &scene, &[]);
+    assert!(wait_for_rows(&mut child, &dir, 30));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let saved = std::fs::read(dir.join("checkpoint.bin")).unwrap();
+    let refused = |flags: &[&str], needle: &str| {
+        let before = outputs(&dir);
+        let out = run(&work, &scene, flags);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+        let stderr = text(&out.stderr);
+        assert!(stderr.contains(needle), "{needle:?} missing from {stderr}");
+        assert!(outputs(&dir) == before, "{needle}: the outputs changed");
+    };
+    // Without --resume or --overwrite the outputs are the user's: refused.
+    refused(&[], "pass --resume to continue it, or --overwrite");
+    // A torn or cut checkpoint.
+    let mut torn = saved.clone();
+    torn[saved.len() / 2] ^= 1;
+    std::fs::write(dir.join("checkpoint.bin"), &torn).unwrap();
+    refused(&["--resume"], "checksum does not match");
+    std::fs::write(dir.join("checkpoint.bin"), &saved[..saved.len() - 9]).unwrap();
+    refused(&["--resume"], "checksum does not match");
+    std::fs::write(dir.join("checkpoint.bin"), &saved).unwrap();
+    // The scene file changed since.
+    std::fs::write(&scene, QS_BOX.replace("stress = 5e6", "stress = 4e6")).unwrap();
+    refused(&["--resume"], "the scene file changed since the checkpoint");
+    std::fs::write(&scene, QS_BOX).unwrap();
+    // The same scene file over another packing: a data file with a sphere fewer.
+    std::fs::write(root.join("box.data"), fcc_data(0.25 * fcc_edge().0, None, 31)).unwrap();
+    refused(
+        &["--resume"],
+        "the solver state holds 32 particles and 0 walls, the scene 31 and 0",
+    );
+    std::fs::write(root.join("box.data"), box_data()).unwrap();
+    // The intact checkpoint resumes.
+    let out = run(&work, &scene, &["--resume"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("with the quasi-static solver"),
+        "{}",
+        text(&out.stderr)
+    );
 }
