@@ -184,6 +184,39 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// runs their [`ContactModel::quasi_static`] form, as `new` does). Its steps from here on
     /// are those the saved solver would have taken, bit for bit.
     ///
+    /// A checkpoint that does not fit is refused, naming what:
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::network::{NetworkError, NetworkParams, NetworkSolver};
+    /// use sinterdem::neighbour::Domain;
+    /// use sinterdem::solver::Particles;
+    /// use sinterdem::material::{Damping, MaxwellParams, Stiffness};
+    /// use sinterdem::{Maxwell, MaxwellScheme, Sintering, SinteringParams};
+    /// let r = 10e-6;
+    /// let x = vec![DVec3::ZERO, DVec3::new(2.0 * r - 1e-8, 0.0, 0.0)];
+    /// let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![r; 2], 5900.0, 1.0)?;
+    /// let mut params = NetworkParams::default();
+    /// params.skin = 0.2 * r;
+    /// let law = Sintering::new(SinteringParams::default())?;
+    /// let mut net = NetworkSolver::new(law, law, particles, Domain::unbounded(), vec![], params)?;
+    /// net.step()?;
+    /// // A Maxwell law keeps the same kind of state, but it is not the law of the run.
+    /// let maxwell = Maxwell::new(MaxwellParams {
+    ///     stiffness: Stiffness::Constant(1e5),
+    ///     viscosity: 1e10,
+    ///     scheme: MaxwellScheme::Exponential,
+    ///     elastic_damping: Damping::None,
+    /// })?;
+    /// match NetworkSolver::restore(maxwell, law, net.checkpoint()) {
+    ///     Err(NetworkError::Checkpoint { what, found, .. }) => {
+    ///         assert_eq!((what, found.as_str()), ("law", "\"sintering\""));
+    ///     }
+    ///     _ => unreachable!("another law is refused"),
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
     /// # Errors
     /// [`NetworkError::Checkpoint`] naming what does not fit: another layout version, a law or
     /// wall law of another name, arrays of inconsistent lengths (per particle, per listed

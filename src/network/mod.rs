@@ -15,7 +15,8 @@
 //!
 //! Module layout: `assembly` (contacts, residual, operator), `linear` (the PCG solve),
 //! `newton` (one step's balance), `regularise` (what a frictionless network cannot carry),
-//! `observe` (the observers and the series record).
+//! `observe` (the observers and the series record), `checkpoint` (the whole state saved and
+//! restored, `NetworkCheckpoint`, feature `serde`).
 //!
 //! ```
 //! use glam::DVec3;
