@@ -3,8 +3,8 @@
 
 use super::{NetworkError, NetworkParams, NetworkSolver, StepReport, newton, observe};
 use crate::law::ContactModel;
-use crate::neighbour::{Domain, Pair, PairList, VerletList};
-use crate::solver::{Particles, Wall, WallMotion};
+use crate::neighbour::{Domain, Pair};
+use crate::solver::{Particles, SolverError, Wall};
 use crate::step_control::StepController;
 use glam::DVec3;
 
@@ -138,6 +138,24 @@ fn mismatch(what: &'static str, found: impl ToString, expected: impl Into<String
     }
 }
 
+/// The checks shared with the dynamic checkpoint answer in the quasi-static solver's terms.
+fn from_solver(e: SolverError) -> NetworkError {
+    match e {
+        SolverError::Checkpoint {
+            what,
+            found,
+            expected,
+        } => NetworkError::Checkpoint {
+            what,
+            found,
+            expected,
+        },
+        SolverError::Parameter(e) => NetworkError::Parameter(e),
+        SolverError::Neighbour(e) => NetworkError::Neighbour(e),
+        e => NetworkError::Setup(e),
+    }
+}
+
 impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// The whole state of the solver now, to continue later with
     /// [`NetworkSolver::restore`]: see [`NetworkCheckpoint`].
@@ -257,22 +275,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         super::check_box(&c.params, &c.domain, &c.walls)?;
         let p = &c.particles;
         let n = p.len();
-        let lengths = [
-            p.velocity.len(),
-            p.force.len(),
-            p.radius.len(),
-            p.mass.len(),
-            p.inv_mass.len(),
-            p.id.len(),
-            c.reference.len(),
-        ];
-        if let Some(&bad) = lengths.iter().find(|&&l| l != n) {
-            return Err(mismatch(
-                "checkpoint particle array length",
-                bad,
-                format!("{n}: one entry per particle in every array"),
-            ));
-        }
+        crate::solver::check_particle_arrays(p, c.reference.len()).map_err(from_solver)?;
         crate::solver::index_by_id(&p.id)?;
         crate::solver::check_placement(p, &c.domain)?;
         if c.wall_states.len() != c.walls.len() {
@@ -299,12 +302,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 return Err(mismatch(what, len, format!("{pairs}: one entry per listed pair")));
             }
         }
-        let borders = c
-            .walls
-            .iter()
-            .filter(|w| matches!(w.motion, WallMotion::Servo { .. }))
-            .count()
-            + usize::from(c.params.box_stress.is_some());
+        let borders = super::border_count(&c.walls, &c.params);
         if c.velocity_border.len() != borders {
             return Err(mismatch(
                 "checkpoint border velocities",
@@ -318,22 +316,16 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         if !(c.dt.is_finite() && c.dt > 0.0) {
             return Err(mismatch("checkpoint step", c.dt, "a finite step > 0 s"));
         }
-        let list = PairList::from_pairs(n, &c.pairs)?;
-        if !list.iter().eq(c.pairs.iter().copied()) {
-            return Err(mismatch(
-                "checkpoint pair order",
-                pairs,
-                "pairs sorted by (i, j), as the solver keeps them",
-            ));
-        }
-        let list = VerletList::restored(
+        let list = crate::solver::restored_list(
             c.params.skin,
-            list,
+            n,
+            &c.pairs,
             c.reference,
             c.reference_domain,
             c.max_radius,
             c.builds,
-        )?;
+        )
+        .map_err(from_solver)?;
         Ok(Self {
             law: law.quasi_static(),
             wall_law: wall_law.quasi_static(),

@@ -344,11 +344,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let list = VerletList::new(params.skin)?;
         let dt = params.initial_step.unwrap_or(1e-6);
         let dt = params.max_step.map_or(dt, |m| dt.min(m));
-        let borders = walls
-            .iter()
-            .filter(|w| matches!(w.motion, WallMotion::Servo { .. }))
-            .count()
-            + usize::from(params.box_stress.is_some());
+        let borders = border_count(&walls, &params);
         let mut solver = Self {
             law: law.quasi_static(),
             wall_law: wall_law.quasi_static(),
@@ -650,6 +646,16 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             }
         }
     }
+}
+
+/// The border unknowns of a step: one per servo wall, and the box's strain with a
+/// stress-controlled box.
+fn border_count(walls: &[Wall], params: &NetworkParams) -> usize {
+    walls
+        .iter()
+        .filter(|w| matches!(w.motion, WallMotion::Servo { .. }))
+        .count()
+        + usize::from(params.box_stress.is_some())
 }
 
 /// A stress-controlled box needs every axis periodic and no walls.

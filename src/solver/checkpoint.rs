@@ -133,6 +133,60 @@ fn mismatch(what: &'static str, value: usize, expected: &'static str) -> SolverE
     }
 }
 
+/// Checks that every per-particle array of `p`, and the `reference` positions of the
+/// neighbour list, has one entry per particle (shared with the quasi-static checkpoint).
+pub(crate) fn check_particle_arrays(p: &Particles, reference: usize) -> Result<(), SolverError> {
+    let n = p.len();
+    let lengths = [
+        p.velocity.len(),
+        p.force.len(),
+        p.radius.len(),
+        p.mass.len(),
+        p.inv_mass.len(),
+        p.id.len(),
+        p.force_velocity.len(),
+        reference,
+    ];
+    match lengths.iter().find(|&&l| l != n) {
+        Some(&bad) => Err(SolverError::Checkpoint {
+            what: "checkpoint particle array length",
+            found: bad.to_string(),
+            expected: format!("{n}: one entry per particle in every array"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The Verlet list of a checkpoint, of skin `skin` over `n` particles: its `pairs` (sorted
+/// by `(i, j)`, as a solver keeps them) and the reference positions, domain, largest radius
+/// and build count of its last build (shared with the quasi-static checkpoint).
+pub(crate) fn restored_list(
+    skin: f64,
+    n: usize,
+    pairs: &[Pair],
+    reference: Vec<DVec3>,
+    reference_domain: Option<Domain>,
+    max_radius: f64,
+    builds: u64,
+) -> Result<VerletList, SolverError> {
+    let list = PairList::from_pairs(n, pairs)?;
+    if !list.iter().eq(pairs.iter().copied()) {
+        return Err(mismatch(
+            "checkpoint pair order",
+            pairs.len(),
+            "pairs sorted by (i, j), as the solver keeps them",
+        ));
+    }
+    Ok(VerletList::restored(
+        skin,
+        list,
+        reference,
+        reference_domain,
+        max_radius,
+        builds,
+    )?)
+}
+
 impl<L: ContactModel> Solver<L> {
     /// The solver `checkpoint` was taken of, evaluating every contact with `law` (the law of
     /// that run: same kind, same parameters), the wall contacts too:
@@ -218,25 +272,9 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 expected: format!("{:?}, the wall law given to restore", wall_law.name()),
             });
         }
+        let n = c.particles.len();
+        check_particle_arrays(&c.particles, c.reference.len())?;
         let p = &c.particles;
-        let n = p.len();
-        let lengths = [
-            p.velocity.len(),
-            p.force.len(),
-            p.radius.len(),
-            p.mass.len(),
-            p.inv_mass.len(),
-            p.id.len(),
-            p.force_velocity.len(),
-            c.reference.len(),
-        ];
-        if let Some(&bad) = lengths.iter().find(|&&l| l != n) {
-            return Err(mismatch(
-                "checkpoint particle array length",
-                bad,
-                "one entry per particle in every array",
-            ));
-        }
         if c.wall_states.len() != c.walls.len() || c.wall_states.iter().any(|s| s.len() != n) {
             return Err(mismatch(
                 "checkpoint wall states",
@@ -251,23 +289,16 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
                 "one state per listed pair",
             ));
         }
-        let pairs = PairList::from_pairs(n, &c.pairs)?;
-        if !pairs.iter().eq(c.pairs.iter().copied()) {
-            return Err(mismatch(
-                "checkpoint pair order",
-                c.pairs.len(),
-                "pairs sorted by (i, j), as the solver keeps them",
-            ));
-        }
-        let index_by_id = index_by_id(&p.id)?;
-        let list = VerletList::restored(
+        let list = restored_list(
             c.params.skin,
-            pairs,
+            n,
+            &c.pairs,
             c.reference,
             c.reference_domain,
             c.max_radius,
             c.builds,
         )?;
+        let index_by_id = index_by_id(&p.id)?;
         let free_flight = free_flight_distance(c.params.skin, &c.particles.radius);
         // The blocks of the force pass are derived from the list, at rebuilds and here.
         let mut solver = Self {

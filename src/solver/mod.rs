@@ -39,6 +39,8 @@ mod walls;
 
 #[cfg(feature = "serde")]
 pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
+#[cfg(feature = "serde")]
+pub(crate) use checkpoint::{check_particle_arrays, restored_list};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
 pub use step_bound::{POWER_ITERATIONS, PackingBound, STEP_BOUND_INTERVAL};
