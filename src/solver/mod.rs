@@ -39,6 +39,8 @@ mod walls;
 
 #[cfg(feature = "serde")]
 pub use checkpoint::{CHECKPOINT_LAYOUT, SolverCheckpoint};
+#[cfg(feature = "serde")]
+pub(crate) use checkpoint::{check_particle_arrays, restored_list};
 pub use lammps_data::{DataError, LammpsData, read_lammps_data, read_lammps_data_file};
 pub use particles::Particles;
 pub use step_bound::{POWER_ITERATIONS, PackingBound, STEP_BOUND_INTERVAL};
@@ -1557,7 +1559,7 @@ pub(crate) fn check_placement(p: &Particles, domain: &Domain) -> Result<(), Solv
 }
 
 /// `index_by_id[id]`: where particle `id` sits in `ids`.
-fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
+pub(crate) fn index_by_id(ids: &[u32]) -> Result<Vec<u32>, ParameterError> {
     let mut index = vec![u32::MAX; ids.len()];
     for (k, &id) in ids.iter().enumerate() {
         match index.get_mut(id as usize) {
