@@ -11,8 +11,9 @@
 //! Groups:
 //! - `law`: the full evaluation of each law (Kelvin-Voigt, the four Maxwell schemes, sintering,
 //!   the blend of Kelvin-Voigt into sintering half-way through its ramp);
-//! - `law_total`: the same loop keeping only `total`, as a pair loop that only applies the force
-//!   would, so the compiler may drop the parts it does not need;
+//! - `law_total`: the same loop through `ContactModel::evaluate_total`, keeping only `total`, as
+//!   the solver's pair loop without the energy books does, so the parts it does not need are
+//!   not computed;
 //! - `sintering_parts`: the pieces of the sintering law on their own (neck radius, `D_eff`,
 //!   viscosity, the exponential Maxwell update), to see where its time goes.
 //!
@@ -81,6 +82,24 @@ fn batch<L: ContactModel, O>(
     black_box(out);
 }
 
+/// [`batch`] through [`ContactModel::evaluate_total`], keeping the totals only: what the
+/// solver's pair loop without the energy books calls.
+#[inline(always)]
+fn batch_total<L: ContactModel>(
+    law: &L,
+    kin: &[Kinematics],
+    states: &mut [L::State],
+    step: &Step,
+    out: &mut [f64],
+) {
+    let law = black_box(law);
+    let step = black_box(step);
+    for ((k, s), o) in kin.iter().zip(states.iter_mut()).zip(out.iter_mut()) {
+        *o = law.evaluate_total(black_box(k), s, step);
+    }
+    black_box(out);
+}
+
 /// Benchmarks `law` in both groups. The states are first advanced once, so a [`Blend`] is past
 /// its activation and every Maxwell state carries a force; they then keep evolving from
 /// iteration to iteration (bounded: constant velocity drives `F_M` towards `eta v`, never to a
@@ -106,7 +125,7 @@ fn bench_law<L: ContactModel>(c: &mut Criterion, name: &str, law: &L, step: &Ste
     let mut g = c.benchmark_group("law_total");
     g.throughput(Throughput::Elements(N as u64));
     g.bench_function(name, |b| {
-        b.iter(|| batch(law, &kin, &mut states, step, &mut totals, |f| f.total))
+        b.iter(|| batch_total(law, &kin, &mut states, step, &mut totals))
     });
     g.finish();
 }

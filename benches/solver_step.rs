@@ -1,66 +1,37 @@
 //! One step of the bundled solver on a dense periodic packing like the LAMMPS comparison's
-//! (`docs/performance.md`), so that a regression of the pair loop, the force sums or the
-//! integrator shows up.
+//! (`docs/performance.md`), so that a regression of the pair loop, the force sums, the
+//! integrator or a law's evaluation in the loop shows up.
 //!
-//! The packing: 10 976 monodisperse spheres (d = 2 mm, density 2500 kg/m^3) on an fcc
-//! lattice whose nearest neighbours are exactly `d` apart, each site jittered by up to 1 % of
-//! `d` per axis (a seeded generator), so that about half of the 12 nearest neighbours touch
-//! (coordination about 6, as the peer packings' 6.7); random velocities up to 0.05 m/s. The
-//! law and settings of `sinterdem packing`: clipped linear spring-dashpot, `k_n = 1e4 N/m`,
-//! `c_n = m* 2e4 1/s`, `dt = 1e-6 s`, skin `2e-4 m`, velocity Verlet, the energy books and
-//! drift monitor on (the defaults).
+//! The packing (`benches/common/fcc_packing.rs`): 10 976 monodisperse spheres (d = 2 mm,
+//! density 2500 kg/m^3) on an fcc lattice whose nearest neighbours are exactly `d` apart, each
+//! site jittered by up to 1 % of `d` per axis (a seeded generator), so that about half of the
+//! 12 nearest neighbours touch (coordination about 6, as the peer packings' 6.7); random
+//! velocities up to 0.05 m/s. The settings of `sinterdem packing`: `dt = 1e-6 s`, skin
+//! `2e-4 m`, velocity Verlet.
 //!
-//! Groups: `solver_step/10k/threads=T` for T = 1 and 2 (rayon pools of that size). Throughput
-//! is per particle. `cargo bench --bench solver_step`; `cargo test --all-targets` runs each
-//! once.
+//! Groups:
+//! - `solver_step/10k/threads=T` for T = 1 and 2 (rayon pools of that size): the law of
+//!   `sinterdem packing` (clipped linear spring-dashpot, `k_n = 1e4 N/m`, `c_n = m* 2e4 1/s`),
+//!   the energy books and drift monitor on (the defaults);
+//! - `solver_step_law/L`, 1 thread, the energy books off (as `sinterdem packing` runs): the
+//!   same packing and step with law `L` = `kelvin-voigt` (that law), `sintering` (the
+//!   illustrative parameters at 1673 K), `blend` (Kelvin-Voigt into sintering half-way
+//!   through its ramp, both laws evaluated) and `blend-after` (past the ramp), so that the
+//!   laws' cost per contact in a packing step compares side by side.
+//!
+//! Throughput is per particle. `cargo bench --bench solver_step`; `cargo test --all-targets`
+//! runs each once.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use glam::DVec3;
-use sinterdem::integrate::Integrator;
-use sinterdem::material::{Damping, Stiffness};
-use sinterdem::neighbour::Domain;
-use sinterdem::reference::SplitMix64;
-use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
-use sinterdem::{KelvinVoigt, KelvinVoigtParams};
+use sinterdem::ContactModel;
+use sinterdem::solver::{Solver, SolverParams};
 
-/// Sphere diameter, m.
-const D: f64 = 2e-3;
+#[path = "common/fcc_packing.rs"]
+mod fcc_packing;
 
-/// The packing's solver: `4 k^3` spheres.
-fn solver(k: usize) -> Solver<KelvinVoigt> {
-    let a = D * std::f64::consts::SQRT_2; // fcc cell edge: nearest neighbours `d` apart
-    let basis = [
-        DVec3::ZERO,
-        DVec3::new(0.5, 0.5, 0.0),
-        DVec3::new(0.5, 0.0, 0.5),
-        DVec3::new(0.0, 0.5, 0.5),
-    ];
-    let mut rng = SplitMix64::new(0x5eed_0000_0000_0002);
-    let (mut x, mut v) = (Vec::new(), Vec::new());
-    for cz in 0..k {
-        for cy in 0..k {
-            for cx in 0..k {
-                for b in basis {
-                    let site = (DVec3::new(cx as f64, cy as f64, cz as f64) + b) * a;
-                    x.push(site + DVec3::splat(0.01 * D) + rng.vector() * (0.01 * D));
-                    v.push(rng.vector() * 0.05);
-                }
-            }
-        }
-    }
-    let n = x.len();
-    let domain = Domain::periodic_box(DVec3::ZERO, DVec3::splat(a * k as f64)).expect("valid box");
-    let particles = Particles::new(x, v, vec![0.5 * D; n], 2500.0, 1.0).expect("valid particles");
-    let law = KelvinVoigt::new(KelvinVoigtParams {
-        stiffness: Stiffness::Constant(1.0e4),
-        damping: Damping::PerUnitMass(2.0e4),
-        no_tension: true,
-    })
-    .expect("valid law");
-    let mut params = SolverParams::default();
-    params.integrator = Integrator::VelocityVerlet;
-    params.time_step = TimeStep::Fixed(1.0e-6);
-    params.skin = 2.0e-4;
+/// The packing's solver with `law`: `4 k^3` spheres.
+fn solver<L: ContactModel>(law: L, k: usize, params: SolverParams) -> Solver<L> {
+    let (particles, domain) = fcc_packing::packing(k);
     Solver::new(law, particles, domain, Vec::new(), params).expect("the packing starts")
 }
 
@@ -72,7 +43,7 @@ fn step(c: &mut Criterion) {
             .num_threads(threads)
             .build()
             .expect("a thread pool");
-        let mut s = solver(14);
+        let mut s = solver(fcc_packing::kelvin_voigt(), 14, fcc_packing::params(true));
         group.throughput(Throughput::Elements(s.particles().len() as u64));
         group.bench_with_input(
             BenchmarkId::new("10k", format!("threads={threads}")),
@@ -85,5 +56,48 @@ fn step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step);
+/// One law's step in the `solver_step_law` group, on one thread.
+fn law_step<L: ContactModel>(c: &mut Criterion, name: &str, law: L, params: SolverParams) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    let mut s = solver(law, 14, params);
+    let mut group = c.benchmark_group("solver_step_law");
+    group.sample_size(20);
+    group.throughput(Throughput::Elements(s.particles().len() as u64));
+    group.bench_function(name, |b| {
+        pool.install(|| b.iter(|| s.step().expect("a stable step")));
+    });
+    group.finish();
+}
+
+fn laws(c: &mut Criterion) {
+    law_step(
+        c,
+        "kelvin-voigt",
+        fcc_packing::kelvin_voigt(),
+        fcc_packing::params(false),
+    );
+    law_step(
+        c,
+        "sintering",
+        fcc_packing::sintering(),
+        fcc_packing::sintering_params(false),
+    );
+    law_step(
+        c,
+        "blend",
+        fcc_packing::blend(false),
+        fcc_packing::sintering_params(false),
+    );
+    law_step(
+        c,
+        "blend-after",
+        fcc_packing::blend(true),
+        fcc_packing::sintering_params(false),
+    );
+}
+
+criterion_group!(benches, step, laws);
 criterion_main!(benches);

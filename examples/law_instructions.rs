@@ -9,6 +9,9 @@
 //! done   # instructions per evaluation: (I(300) - I(100)) / (200 * 1024)
 //! ```
 //!
+//! A third argument `total` evaluates through `ContactModel::evaluate_total` and keeps only
+//! the total, as the solver's pair loop without the energy books does.
+//!
 //! Laws: `kelvin-voigt`, `sintering`, `sintering/prepared`, `blend/prepared` (Kelvin-Voigt into
 //! sintering half-way through its ramp), with the parameters and steps of the benchmark.
 
@@ -23,8 +26,13 @@ use std::hint::black_box;
 mod law_contacts;
 use law_contacts::{N, contacts};
 
-/// `reps` passes of `law` over the contacts; returns the sum of the totals.
-fn run<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
+/// `reps` passes of `law` over the contacts; returns the sum of the totals. With `total`,
+/// through [`ContactModel::evaluate_total`], as the solver's pair loop without the energy
+/// books calls it: only the total is kept.
+fn run<L: ContactModel>(law: &L, step: &Step, reps: usize, total: bool) -> f64 {
+    if total {
+        return run_total(law, step, reps);
+    }
     let kin = contacts();
     // On the heap, as a solver keeps them (the lint would put them on the stack).
     #[allow(clippy::useless_vec)]
@@ -37,6 +45,23 @@ fn run<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
             *o = law.evaluate(black_box(k), s, step);
         }
         sum += black_box(&out).iter().map(|f| f.total).sum::<f64>();
+    }
+    sum
+}
+
+/// [`run`] through [`ContactModel::evaluate_total`].
+fn run_total<L: ContactModel>(law: &L, step: &Step, reps: usize) -> f64 {
+    let kin = contacts();
+    #[allow(clippy::useless_vec)]
+    let (mut states, mut out) = (vec![L::State::default(); N], vec![0.0; N]);
+    let mut sum = 0.0;
+    for _ in 0..reps {
+        let law = black_box(law);
+        let step = black_box(step);
+        for ((k, s), o) in kin.iter().zip(states.iter_mut()).zip(out.iter_mut()) {
+            *o = law.evaluate_total(black_box(k), s, step);
+        }
+        sum += black_box(&out).iter().sum::<f64>();
     }
     sum
 }
@@ -56,16 +81,22 @@ fn main() {
     let reps: usize = args
         .next()
         .map_or(100, |s| s.parse().expect("a number of passes"));
+    let total = args.next().is_some_and(|s| s == "total");
     let t = illustrative_pair().temperature;
     let sintering = || Sintering::new(SinteringParams::default()).expect("valid parameters");
     let sum = match name.as_str() {
-        "kelvin-voigt" => run(&kelvin_voigt(), &Step::new(1e-9, 0.0, 293.0).unwrap(), reps),
-        "sintering" => run(&sintering(), &Step::new(1e-3, 0.0, t).unwrap(), reps),
+        "kelvin-voigt" => run(
+            &kelvin_voigt(),
+            &Step::new(1e-9, 0.0, 293.0).unwrap(),
+            reps,
+            total,
+        ),
+        "sintering" => run(&sintering(), &Step::new(1e-3, 0.0, t).unwrap(), reps, total),
         "sintering/prepared" => {
             let step = Step::new(1e-3, 0.0, t).unwrap();
             let mut law = sintering();
             law.prepare(&step);
-            run(&law, &step, reps)
+            run(&law, &step, reps, total)
         }
         "blend/prepared" => {
             let step = Step::new(1e-3, 1.0, t).unwrap();
@@ -75,12 +106,12 @@ fn main() {
             };
             let mut law = Blend::new(kelvin_voigt(), sintering(), ramp).expect("valid ramp");
             law.prepare(&step);
-            run(&law, &step, reps)
+            run(&law, &step, reps, total)
         }
         other => {
             eprintln!("unknown law {other}: kelvin-voigt, sintering, sintering/prepared, blend/prepared");
             std::process::exit(2);
         }
     };
-    println!("{name}: {reps} passes of {N} contacts, sum of totals {sum:e}");
+    println!("{name}: {reps} passes of {N} contacts (total only: {total}), sum of totals {sum:e}");
 }

@@ -183,10 +183,16 @@ impl<A, B: super::SinteringPart> super::SinteringPart for Blend<A, B> {
     }
 }
 
+/// `(1 - w) x + w y`.
+#[inline(always)]
+fn lerp(w: f64, x: f64, y: f64) -> f64 {
+    (1.0 - w) * x + w * y
+}
+
 /// `(1 - w) a + w b`, part by part.
 #[inline]
 fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
-    let l = |x: f64, y: f64| (1.0 - w) * x + w * y;
+    let l = |x: f64, y: f64| lerp(w, x, y);
     ContactForce {
         total: l(a.total, b.total),
         elastic: l(a.elastic, b.elastic),
@@ -198,6 +204,21 @@ fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
         relaxation_time: a.relaxation_time.min(b.relaxation_time),
         dissipation: l(a.dissipation, b.dissipation),
         dissipated_work: l(a.dissipated_work, b.dissipated_work),
+    }
+}
+
+impl<A: ContactModel, B: ContactModel> Blend<A, B> {
+    /// The total of the step that activates the second law on a contact, out of line: once
+    /// per contact.
+    #[cold]
+    #[inline(never)]
+    fn activation_total(
+        &self,
+        kin: &Kinematics,
+        state: &mut BlendState<A::State, B::State>,
+        step: &Step,
+    ) -> f64 {
+        self.evaluate(kin, state, step).total
     }
 }
 
@@ -230,6 +251,29 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         }
         let fa = self.first.evaluate(kin, &mut state.first, step);
         mix(w, &fa, &fb)
+    }
+
+    /// The total of [`evaluate`](ContactModel::evaluate) from the laws' own
+    /// [`evaluate_total`](ContactModel::evaluate_total), blended by the same expression; the
+    /// step that activates the second law goes through `evaluate` (once per contact).
+    #[inline]
+    fn evaluate_total(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return ContactForce::ZERO.total;
+        }
+        if !state.active {
+            if !self.ramp.started(step) {
+                return self.first.evaluate_total(kin, &mut state.first, step);
+            }
+            return self.activation_total(kin, state, step);
+        }
+        let w = self.ramp.weight(step);
+        let fb = self.second.evaluate_total(kin, &mut state.second, step);
+        if w >= 1.0 {
+            return fb;
+        }
+        let fa = self.first.evaluate_total(kin, &mut state.first, step);
+        lerp(w, fa, fb)
     }
 
     /// Both laws started carrying `force` (N), as far as each can: before the ramp the first

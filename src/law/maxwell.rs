@@ -122,20 +122,30 @@ impl MaxwellScheme {
             }
             Self::BackwardEuler => (force + load) / (1.0 + r),
             Self::Exponential => {
-                // One exp per step. (1 - e^{-r})/r cancels for small r: below r = 0.01 its
-                // Taylor series (truncation r^6/5040 < 3e-16) replaces it; above, the
-                // cancellation costs at most eps/r = 2e-14 relative. Both forms are computed
-                // and one selected: a contact population straddles r = 0.01, and a
-                // mispredicted branch costs more than the spare division.
-                let decay = exp_neg(r);
-                let series = 1.0
-                    - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r * (1.0 / 720.0)))));
-                let quotient = (1.0 - decay) * inv_r;
-                let phi = if r < 0.01 { series } else { quotient };
+                // (1 - e^{-r})/r cancels for small r: below r = 0.01 its Taylor series
+                // (truncation r^6/5040 < 3e-16) replaces it, and e^{-r} = 1 - r phi follows
+                // from it without an exp (within 1 ulp of `f64::exp`: the unit test); above,
+                // one exp, and the cancellation costs at most eps/r = 2e-14 relative. A branch,
+                // not a select of both: the exp it saves costs more than a mispredicted branch
+                // where a contact population straddles r = 0.01.
+                let (decay, phi) = if r < 0.01 {
+                    let phi = exp_quotient_series(r);
+                    (1.0 - r * phi, phi)
+                } else {
+                    let decay = exp_neg(r);
+                    (decay, (1.0 - decay) * inv_r)
+                };
                 force * decay + load * phi
             }
         }
     }
+}
+
+/// `(1 - e^{-r})/r` by its Taylor series to `r^5/720`, for `0 <= r < 0.01` (truncation
+/// `r^6/5040 < 3e-16`).
+#[inline(always)]
+fn exp_quotient_series(r: f64) -> f64 {
+    1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r * (1.0 / 720.0)))))
 }
 
 /// `e^{-r}` for `r >= 0`, inlined into the exponential Maxwell update (no call into libm, so
@@ -496,6 +506,35 @@ mod tests {
     }
 
     /// `exp_neg` against `f64::exp` over `r` from 1e-300 to 700, log-spaced, and at the edges.
+    /// The exponential scheme's small-`r` path: `e^{-r} = 1 - r phi` from the series of
+    /// `phi = (1 - e^{-r})/r`, against `f64::exp` over `r` from 1e-300 to 0.01, log-spaced and
+    /// uniform, and the update it enters against the one from `exp_neg`.
+    #[test]
+    fn small_r_decay_is_within_one_ulp_of_exp() {
+        use super::{MaxwellScheme, exp_quotient_series};
+        let mut worst = 0;
+        let n = 200_000;
+        let mut check = |r: f64| {
+            assert!(r < 0.01);
+            let decay = 1.0 - r * exp_quotient_series(r);
+            worst = worst.max(ulps(decay, (-r).exp()));
+            // What the scheme returns for a unit force and no load is that decay.
+            assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, r), decay);
+        };
+        for i in 0..n {
+            check(10f64.powf(-300.0 + 298.0 * f64::from(i) / f64::from(n)));
+            check(0.01 * f64::from(i) / f64::from(n));
+        }
+        check(0.01f64.next_down());
+        eprintln!("1 - r phi: worst {worst} ulp");
+        assert!(worst <= 1, "worst {worst} ulp");
+        assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, 0.0), 1.0);
+        // At and above 0.01 the decay is exp_neg's.
+        for r in [0.01, 0.02, 1.0, 30.0] {
+            assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, r), exp_neg(r));
+        }
+    }
+
     #[test]
     fn exp_neg_is_within_one_ulp_of_exp() {
         let mut worst = 0;

@@ -287,6 +287,29 @@ pub trait ContactModel: Clone + Send + Sync {
     /// Advances `state` over `step` and returns the force at the end of the step.
     fn evaluate(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> ContactForce;
 
+    /// [`evaluate`](Self::evaluate) for a caller that applies the force and reads nothing
+    /// else: advances `state` the same way and returns the same `total` (N), bit for bit. The
+    /// bundled [`Solver`](crate::solver::Solver) calls it when it keeps no energy books and
+    /// has no automatic step ([`crate::solver::SolverParams::energy_books`]). The default
+    /// takes `total` of [`evaluate`](Self::evaluate); a law whose evaluation is too large to
+    /// be inlined into a pair loop overrides it with its own evaluation inlined there (the
+    /// sintering law and the blend do), so that the parts not read are not computed.
+    ///
+    /// ```
+    /// use sinterdem::{ContactModel, Kinematics, MaxwellState, Sintering, SinteringParams, Step};
+    /// let law = Sintering::new(SinteringParams::default())?;
+    /// let kin = Kinematics::new(1e-8, 1e-4, 10e-6, 10e-6, 1e-11, 1e-11);
+    /// let step = Step::new(1e-3, 0.0, 1673.0)?;
+    /// let (mut a, mut b) = (MaxwellState::default(), MaxwellState::default());
+    /// assert_eq!(law.evaluate_total(&kin, &mut a, &step), law.evaluate(&kin, &mut b, &step).total);
+    /// assert_eq!(a, b);
+    /// # Ok::<(), sinterdem::ParameterError>(())
+    /// ```
+    #[inline]
+    fn evaluate_total(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> f64 {
+        self.evaluate(kin, state, step).total
+    }
+
     /// Once per step, before the contacts of that step: lets a law precompute what depends on
     /// the step only (the sintering law's Arrhenius `D_eff(T)` and its viscosity's constants).
     /// Optional: `evaluate` gives the same result without it, only slower. The default does

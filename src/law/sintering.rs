@@ -5,11 +5,12 @@
 //! force `F_s(a)`, the grain-boundary viscosity `eta(a, T)`, the Arrhenius `D_eff(T)`, the neck
 //! law `a(u)` and the equilibrium neck `a_eq`.
 
+use super::maxwell::MaxwellScheme;
 use super::maxwell::{Inverses, MaxwellState, advance_branch_with, branch_force, state_carrying};
 use super::{ContactForce, ContactModel, Step};
 use crate::error::ParameterError;
 use crate::geometry::Kinematics;
-use crate::material::{SinteringParams, Stiffness};
+use crate::material::{Damping, SinteringParams, SinteringRadius, Stiffness};
 use core::f64::consts::PI;
 
 /// Boltzmann constant `k_B` in J/K.
@@ -69,6 +70,39 @@ pub struct Sintering {
     activation_temperature: f64,
     /// What the last [`ContactModel::prepare`] computed from its step; NaN before the first.
     prepared: Prepared,
+    /// The parameters' form, matched once per contact instead of the stiffness, the dashpot,
+    /// the sintering radius and the scheme in turn.
+    form: Form,
+}
+
+/// The parameters of [`Sintering`] as they fix its evaluation: the illustrative set's choices
+/// (a constant stiffness, no elastic-rate dashpot, `R_s = 2 R*`, the exponential scheme)
+/// resolved at construction, anything else read from the parameters per contact (the same
+/// expressions, so both give the same bits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Form {
+    /// `k_n` constant, `c_e = 0`, `R_s = 2 R*`, [`MaxwellScheme::Exponential`].
+    Plain {
+        /// `k_n` in N/m.
+        k: f64,
+    },
+    /// Any other combination.
+    General,
+}
+
+impl Form {
+    fn of(params: &SinteringParams) -> Self {
+        match params {
+            SinteringParams {
+                stiffness: Stiffness::Constant(k),
+                elastic_damping: Damping::None,
+                sintering_radius: SinteringRadius::TwiceEffective,
+                scheme: MaxwellScheme::Exponential,
+                ..
+            } => Self::Plain { k: *k },
+            _ => Self::General,
+        }
+    }
 }
 
 /// The step's constants of the sintering law, computed once per step by
@@ -141,6 +175,7 @@ impl Sintering {
             prefactor: params.time_scale * params.boundary_diffusion * params.atomic_volume / BOLTZMANN,
             activation_temperature: params.activation_energy / GAS_CONSTANT,
             prepared: Prepared::NONE,
+            form: Form::of(&params),
         })
     }
 
@@ -238,13 +273,14 @@ impl Sintering {
     }
 
     /// `(F_s, a^2)` of the contact, `None` past the equilibrium neck (no driving force,
-    /// `eta = infinity`).
-    #[inline]
-    fn driving_and_neck_squared(&self, kin: &Kinematics) -> Option<(f64, f64)> {
+    /// `eta = infinity`), with `R_s` of kind `radius` (the law's
+    /// [`SinteringParams::sintering_radius`], or the value its form resolved).
+    #[inline(always)]
+    fn driving_and_neck_squared(&self, kin: &Kinematics, radius: SinteringRadius) -> Option<(f64, f64)> {
         // `eta` takes `a^2` straight from the neck law, so the sqrt is off its path.
         let a2 = self.neck_radius_squared(kin);
         let a = a2.sqrt();
-        let r_s = self.sintering_radius(kin);
+        let r_s = radius.at(kin);
         (a < r_s * self.sin_half).then(|| (self.driving_force(a, r_s), a2))
     }
 
@@ -252,7 +288,7 @@ impl Sintering {
     /// (`eta = infinity`) past the equilibrium neck.
     #[inline]
     fn driving_and_step_over_tau(&self, kin: &Kinematics, t: f64, dt_k: f64) -> (f64, f64) {
-        self.driving_and_neck_squared(kin)
+        self.driving_and_neck_squared(kin, self.params.sintering_radius)
             .map_or((0.0, 0.0), |(f_s, a2)| (f_s, self.step_over_tau(a2, t, dt_k)))
     }
 
@@ -265,6 +301,75 @@ impl Sintering {
         } else {
             Prepared::new(t, self.prepared_diffusivity(t), dt, k)
         }
+    }
+}
+
+impl Sintering {
+    /// The evaluation, [`ContactModel::evaluate`], always inlined: `evaluate` keeps the
+    /// inlining decision to its callers, [`ContactModel::evaluate_total`] forces it.
+    #[inline(always)]
+    fn evaluate_inline(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
+        if !kin.in_contact() {
+            return ContactForce::ZERO;
+        }
+        match self.form {
+            Form::Plain { k } => self.evaluate_with(
+                kin,
+                state,
+                step,
+                k,
+                0.0,
+                SinteringRadius::TwiceEffective,
+                MaxwellScheme::Exponential,
+            ),
+            Form::General => {
+                let k = self.params.stiffness.at(kin);
+                let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
+                self.evaluate_with(
+                    kin,
+                    state,
+                    step,
+                    k,
+                    c_e,
+                    self.params.sintering_radius,
+                    self.params.scheme,
+                )
+            }
+        }
+    }
+
+    /// The evaluation of a contact in contact, given its stiffness `k` (N/m), elastic-rate
+    /// dashpot `c_e` (N s/m), the sintering radius's kind and the scheme: inlined into each arm
+    /// of [`ContactModel::evaluate`]'s match on the form, so that a resolved form's constants
+    /// fold into it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        kin: &Kinematics,
+        state: &mut MaxwellState,
+        step: &Step,
+        k: f64,
+        c_e: f64,
+        sintering_radius: SinteringRadius,
+        scheme: MaxwellScheme,
+    ) -> ContactForce {
+        let dt = step.dt();
+        let c = self.step_constants(step.temperature(), dt, k);
+        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
+        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin, sintering_radius) {
+            Some((f_s, a2)) => {
+                let tau = a2 * a2 * c.tau_per_a4;
+                (f_s, tau, dt / tau, tau * c.inv_dt)
+            }
+            None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
+        };
+        let inverses = Inverses {
+            r: inv_r,
+            k_dt: c.inv_k_dt,
+        };
+        let parts = advance_branch_with(state, scheme, kin.normal_velocity, k, r, c_e, dt, inverses);
+        branch_force(state, parts, f_s, k, c_e, tau)
     }
 }
 
@@ -302,47 +407,27 @@ impl ContactModel for Sintering {
     /// Without the elastic-rate dashpot (`elastic_damping = None`): see
     /// [`ContactModel::quasi_static`].
     fn quasi_static(&self) -> Self {
+        let params = SinteringParams {
+            elastic_damping: Damping::None,
+            ..self.params
+        };
         Self {
-            params: SinteringParams {
-                elastic_damping: crate::material::Damping::None,
-                ..self.params
-            },
+            params,
+            form: Form::of(&params),
             ..*self
         }
     }
 
     #[inline]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
-        if !kin.in_contact() {
-            return ContactForce::ZERO;
-        }
-        let k = self.params.stiffness.at(kin);
-        let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
-        let dt = step.dt();
-        let c = self.step_constants(step.temperature(), dt, k);
-        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
-        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin) {
-            Some((f_s, a2)) => {
-                let tau = a2 * a2 * c.tau_per_a4;
-                (f_s, tau, dt / tau, tau * c.inv_dt)
-            }
-            None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
-        };
-        let inverses = Inverses {
-            r: inv_r,
-            k_dt: c.inv_k_dt,
-        };
-        let parts = advance_branch_with(
-            state,
-            self.params.scheme,
-            kin.normal_velocity,
-            k,
-            r,
-            c_e,
-            dt,
-            inverses,
-        );
-        branch_force(state, parts, f_s, k, c_e, tau)
+        self.evaluate_inline(kin, state, step)
+    }
+
+    /// [`Sintering`]'s evaluation inlined into the caller, which then computes the total and
+    /// the state only.
+    #[inline(always)]
+    fn evaluate_total(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> f64 {
+        self.evaluate_inline(kin, state, step).total
     }
 
     /// The Maxwell branch starts carrying `force + F_s`, so the total equals `force`.

@@ -48,7 +48,7 @@ pub use walls::{Wall, WallMotion};
 use crate::error::{ParameterError, positive};
 use crate::geometry::{Kinematics, sphere_wall};
 use crate::integrate::Integrator;
-use crate::law::{ContactModel, Step};
+use crate::law::{ContactForce, ContactModel, Step};
 use crate::ledger;
 use crate::neighbour::{Domain, Image, NeighbourError, VerletList, carry_over};
 use crate::schedule::{Schedule, ScheduleSpec};
@@ -614,7 +614,16 @@ impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parall
             // without `min`'s NaN case.
             min_radius: if rb < ra { rb } else { ra },
         };
-        let f = self.law.evaluate(&kin, state, self.step);
+        // A run that reads only the total (no books, no automatic step) asks the law for it
+        // alone, so that a law inlined here computes nothing else.
+        let f = if !F::BOOKS && !(G && self.auto_step) {
+            ContactForce {
+                total: self.law.evaluate_total(&kin, state, self.step),
+                ..ContactForce::ZERO
+            }
+        } else {
+            self.law.evaluate(&kin, state, self.step)
+        };
         // `overlap <= min_radius` is false for a NaN overlap; the velocity is checked
         // here because a law given a NaN velocity may well return a finite force.
         // `total` and the velocity both finite: `x * 0` is a zero for a finite `x`, NaN for
