@@ -296,7 +296,11 @@ impl Sintering {
     /// step and the stiffness is constant, else computed here for the contact's `k`.
     #[inline]
     fn step_constants(&self, t: f64, dt: f64, k: f64) -> Prepared {
-        if dt == self.prepared.dt && t == self.prepared.temperature {
+        // `dt == prepared.dt && t == prepared.temperature` in one test: for a step's `dt` and
+        // `t` (finite, > 0, so no signed zero or NaN) against a finite value or NaN, `==` is
+        // equality of the bits.
+        let key = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+        if key(dt, self.prepared.dt) | key(t, self.prepared.temperature) == 0 {
             self.prepared
         } else {
             Prepared::new(t, self.prepared_diffusivity(t), dt, k)
