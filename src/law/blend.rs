@@ -413,3 +413,48 @@ impl<A, B> From<Blend<A, B>> for BlendParts<A, B> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Blend, BlendState, Ramp};
+    use crate::law::{ContactModel, KelvinVoigt, Sintering, Step};
+    use crate::material::{KelvinVoigtParams, SinteringParams};
+    use crate::{Kinematics, reference::SplitMix64};
+
+    /// `evaluate_total` gives the bits of `evaluate`'s total and the same state on every step
+    /// of a contact: before the ramp, on the step that activates the second law, along the
+    /// ramp and past it.
+    #[test]
+    fn the_total_gives_the_bits_of_evaluate() {
+        let ramp = Ramp::Time {
+            start: 2e-3,
+            duration: 4e-3,
+        };
+        let mut law = Blend::new(
+            KelvinVoigt::new(KelvinVoigtParams::default()).expect("valid"),
+            Sintering::new(SinteringParams::default()).expect("valid"),
+            ramp,
+        )
+        .expect("valid ramp");
+        let mut rng = SplitMix64::new(0x5eed_0002);
+        for _ in 0..500 {
+            let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+            let u = rng.log_uniform(1e-10, 1e-6);
+            let (mut a, mut b) = (BlendState::default(), BlendState::default());
+            for n in 0..10 {
+                let v = rng.range(-1e-2, 1e-2);
+                let kin = Kinematics::new(u * (1.0 + 0.1 * f64::from(n)), v, ri, rj, 1e-11, 2e-11);
+                let step = Step::new(1e-3, 1e-3 * f64::from(n), 1673.0).expect("valid step");
+                law.prepare(&step);
+                let f = law.evaluate(&kin, &mut a, &step);
+                let total = law.evaluate_total(&kin, &mut b, &step);
+                assert_eq!(f.total.to_bits(), total.to_bits(), "step {n}, {kin:?}");
+                assert_eq!(a, b, "step {n}");
+            }
+            assert!(a.active);
+        }
+        let out = Kinematics::new(-1e-9, 0.0, 1e-5, 1e-5, 1e-11, 1e-11);
+        let step = Step::new(1e-3, 0.0, 1673.0).expect("valid step");
+        assert_eq!(law.evaluate_total(&out, &mut BlendState::default(), &step), 0.0);
+    }
+}

@@ -512,12 +512,16 @@ mod tests {
     #[test]
     fn small_r_decay_is_within_one_ulp_of_exp() {
         use super::{MaxwellScheme, exp_quotient_series};
-        let mut worst = 0;
+        let (mut worst, mut moved, mut worst_moved) = (0, 0, 0);
         let n = 200_000;
         let mut check = |r: f64| {
             assert!(r < 0.01);
             let decay = 1.0 - r * exp_quotient_series(r);
             worst = worst.max(ulps(decay, (-r).exp()));
+            // Against the exp it replaces.
+            let d = ulps(decay, exp_neg(r));
+            moved += usize::from(d > 0);
+            worst_moved = worst_moved.max(d);
             // What the scheme returns for a unit force and no load is that decay.
             assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, r), decay);
         };
@@ -526,7 +530,10 @@ mod tests {
             check(0.01 * f64::from(i) / f64::from(n));
         }
         check(0.01f64.next_down());
-        eprintln!("1 - r phi: worst {worst} ulp");
+        eprintln!(
+            "1 - r phi: worst {worst} ulp from f64::exp; differs from exp_neg at {moved} of {} points, by at most {worst_moved} ulp",
+            2 * n + 1
+        );
         assert!(worst <= 1, "worst {worst} ulp");
         assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, 0.0), 1.0);
         // At and above 0.01 the decay is exp_neg's.

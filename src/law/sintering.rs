@@ -512,3 +512,114 @@ impl From<Sintering> for SinteringParams {
         law.params
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Form, Sintering};
+    use crate::law::{ContactModel, MaxwellScheme, MaxwellState, Step};
+    use crate::material::{Damping, SinteringParams, SinteringRadius, Stiffness};
+    use crate::{Kinematics, reference::SplitMix64};
+
+    /// Contacts of radii 8-12 um, overlaps 1e-10..1e-5 m (past the equilibrium neck for the
+    /// largest), velocities of either sign, and a step whose `r = dt/tau` spans both sides of
+    /// the exponential update's 0.01.
+    fn contacts() -> Vec<Kinematics> {
+        let mut rng = SplitMix64::new(0x5eed_0001);
+        (0..2000)
+            .map(|_| {
+                let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+                let u = rng.log_uniform(1e-10, 1e-5);
+                let v = rng.range(-1e-2, 1e-2);
+                Kinematics::new(u, v, ri, rj, 1e-11, 2e-11)
+            })
+            .collect()
+    }
+
+    /// Five steps of every contact, through `evaluate` of `law` and of `other`, and through
+    /// `evaluate_total` of `law`: the same bits.
+    fn same_bits(law: &Sintering, other: &Sintering, steps: &[Step]) {
+        for kin in contacts() {
+            let (mut a, mut b, mut c) = (
+                MaxwellState::default(),
+                MaxwellState::default(),
+                MaxwellState::default(),
+            );
+            for step in steps {
+                let fa = law.evaluate(&kin, &mut a, step);
+                let fb = other.evaluate(&kin, &mut b, step);
+                let total = law.evaluate_total(&kin, &mut c, step);
+                assert_eq!(format!("{fa:?}"), format!("{fb:?}"), "{kin:?}");
+                assert_eq!(fa.total.to_bits(), total.to_bits(), "{kin:?}");
+                assert_eq!(a, b);
+                assert_eq!(a, c);
+            }
+        }
+    }
+
+    /// The form resolved at construction gives the bits of the general path, prepared or
+    /// not, and `evaluate_total` the bits of `evaluate`'s total, for the default parameters
+    /// and for others that take the general path.
+    #[test]
+    fn the_resolved_form_and_the_total_give_the_same_bits() {
+        let t = 1673.0;
+        let steps: Vec<Step> = [1e-3, 1e-3, 2e-3, 1e-1, 1e-3]
+            .iter()
+            .scan(0.0, |time, &dt| {
+                *time += dt;
+                Some(Step::new(dt, *time, t).expect("valid step"))
+            })
+            .collect();
+        let plain = Sintering::new(SinteringParams::default()).expect("valid");
+        assert_eq!(plain.form, Form::Plain { k: 1e4 });
+        let general = Sintering {
+            form: Form::General,
+            ..plain
+        };
+        same_bits(&plain, &general, &steps);
+        let (mut prepared, mut general_prepared) = (plain, general);
+        prepared.prepare(&steps[0]);
+        general_prepared.prepare(&steps[0]);
+        same_bits(&prepared, &general, &steps);
+        same_bits(&prepared, &general_prepared, &steps);
+        // Each choice out of the plain form.
+        let others = [
+            SinteringParams {
+                elastic_damping: Damping::Ratio(0.5),
+                ..SinteringParams::default()
+            },
+            SinteringParams {
+                sintering_radius: SinteringRadius::Smaller,
+                ..SinteringParams::default()
+            },
+            SinteringParams {
+                stiffness: Stiffness::Hertz {
+                    youngs_modulus: 1e9,
+                    poisson_ratio: 0.3,
+                    reference_overlap: 1e-8,
+                },
+                ..SinteringParams::default()
+            },
+        ];
+        for params in others
+            .into_iter()
+            .chain(MaxwellScheme::ALL.map(|scheme| SinteringParams {
+                scheme,
+                ..SinteringParams::default()
+            }))
+        {
+            let mut law = Sintering::new(params).expect("valid");
+            let expected = if params == SinteringParams::default() {
+                Form::Plain { k: 1e4 }
+            } else {
+                Form::General
+            };
+            assert_eq!(law.form, expected, "{params:?}");
+            same_bits(&law, &law, &steps);
+            law.prepare(&steps[1]);
+            same_bits(&law, &law, &steps);
+        }
+        // The quasi-static law resolves its own form.
+        let damped = Sintering::new(others[0]).expect("valid");
+        assert_eq!(damped.quasi_static().form, Form::Plain { k: 1e4 });
+    }
+}
