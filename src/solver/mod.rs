@@ -616,7 +616,8 @@ impl<L: ContactModel, const R: bool, const G: bool, F: parallel::PairSum> parall
         };
         // A run that reads only the total (no books, no automatic step) asks the law for it
         // alone, so that a law inlined here computes nothing else.
-        let f = if !F::BOOKS && !(G && self.auto_step) {
+        let reads_parts = F::BOOKS || (G && self.auto_step);
+        let f = if !reads_parts {
             ContactForce {
                 total: self.law.evaluate_total(&kin, state, self.step),
                 ..ContactForce::ZERO
