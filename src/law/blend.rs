@@ -256,7 +256,8 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
     /// The total of [`evaluate`](ContactModel::evaluate) from the laws' own
     /// [`evaluate_total`](ContactModel::evaluate_total), blended by the same expression; the
     /// step that activates the second law goes through `evaluate` (once per contact).
-    #[inline]
+    /// Inlined into the caller (a pair loop), the laws' totals with it.
+    #[inline(always)]
     fn evaluate_total(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> f64 {
         if !kin.in_contact() {
             return ContactForce::ZERO.total;
@@ -266,6 +267,11 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
                 return self.first.evaluate_total(kin, &mut state.first, step);
             }
             return self.activation_total(kin, state, step);
+        }
+        // Past the ramp (`w = 1`, as `Ramp::weight` finds it) the second law alone, in one test.
+        let (x, width) = self.ramp.offset(step);
+        if x >= width {
+            return self.second.evaluate_total(kin, &mut state.second, step);
         }
         let w = self.ramp.weight(step);
         let fb = self.second.evaluate_total(kin, &mut state.second, step);
