@@ -126,8 +126,9 @@ impl MaxwellScheme {
                 // (truncation r^6/5040 < 3e-16) replaces it, and e^{-r} = 1 - r phi follows
                 // from it without an exp (within 1 ulp of `f64::exp`: the unit test); above,
                 // one exp, and the cancellation costs at most eps/r = 2e-14 relative. A branch,
-                // not a select of both: the exp it saves costs more than a mispredicted branch
-                // where a contact population straddles r = 0.01.
+                // not a select of both, so that the small-r path computes no exp (about 49
+                // instructions); a contact population straddling r = 0.01 pays mispredicted
+                // branches for it instead (counted in instructions, not timed).
                 let (decay, phi) = if r < 0.01 {
                     let phi = exp_quotient_series(r);
                     (1.0 - r * phi, phi)
