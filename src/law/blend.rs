@@ -183,10 +183,16 @@ impl<A, B: super::SinteringPart> super::SinteringPart for Blend<A, B> {
     }
 }
 
+/// `(1 - w) x + w y`.
+#[inline(always)]
+fn lerp(w: f64, x: f64, y: f64) -> f64 {
+    (1.0 - w) * x + w * y
+}
+
 /// `(1 - w) a + w b`, part by part.
 #[inline]
 fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
-    let l = |x: f64, y: f64| (1.0 - w) * x + w * y;
+    let l = |x: f64, y: f64| lerp(w, x, y);
     ContactForce {
         total: l(a.total, b.total),
         elastic: l(a.elastic, b.elastic),
@@ -198,6 +204,21 @@ fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
         relaxation_time: a.relaxation_time.min(b.relaxation_time),
         dissipation: l(a.dissipation, b.dissipation),
         dissipated_work: l(a.dissipated_work, b.dissipated_work),
+    }
+}
+
+impl<A: ContactModel, B: ContactModel> Blend<A, B> {
+    /// The total of the step that activates the second law on a contact, out of line: once
+    /// per contact.
+    #[cold]
+    #[inline(never)]
+    fn activation_total(
+        &self,
+        kin: &Kinematics,
+        state: &mut BlendState<A::State, B::State>,
+        step: &Step,
+    ) -> f64 {
+        self.evaluate(kin, state, step).total
     }
 }
 
@@ -230,6 +251,35 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         }
         let fa = self.first.evaluate(kin, &mut state.first, step);
         mix(w, &fa, &fb)
+    }
+
+    /// The total of [`evaluate`](ContactModel::evaluate) from the laws' own
+    /// [`evaluate_total`](ContactModel::evaluate_total), blended by the same expression; the
+    /// step that activates the second law goes through `evaluate` (once per contact).
+    /// Inlined into the caller (a pair loop), the laws' totals with it.
+    #[inline(always)]
+    fn evaluate_total(&self, kin: &Kinematics, state: &mut Self::State, step: &Step) -> f64 {
+        if !kin.in_contact() {
+            return ContactForce::ZERO.total;
+        }
+        if !state.active {
+            if !self.ramp.started(step) {
+                return self.first.evaluate_total(kin, &mut state.first, step);
+            }
+            return self.activation_total(kin, state, step);
+        }
+        // Past the ramp (`w = 1`, as `Ramp::weight` finds it) the second law alone, in one test.
+        let (x, width) = self.ramp.offset(step);
+        if x >= width {
+            return self.second.evaluate_total(kin, &mut state.second, step);
+        }
+        let w = self.ramp.weight(step);
+        let fb = self.second.evaluate_total(kin, &mut state.second, step);
+        if w >= 1.0 {
+            return fb;
+        }
+        let fa = self.first.evaluate_total(kin, &mut state.first, step);
+        lerp(w, fa, fb)
     }
 
     /// Both laws started carrying `force` (N), as far as each can: before the ramp the first
@@ -367,5 +417,50 @@ impl<A, B> From<Blend<A, B>> for BlendParts<A, B> {
             second: b.second,
             ramp: b.ramp,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Blend, BlendState, Ramp};
+    use crate::law::{ContactModel, KelvinVoigt, Sintering, Step};
+    use crate::material::{KelvinVoigtParams, SinteringParams};
+    use crate::{Kinematics, reference::SplitMix64};
+
+    /// `evaluate_total` gives the bits of `evaluate`'s total and the same state on every step
+    /// of a contact: before the ramp, on the step that activates the second law, along the
+    /// ramp and past it.
+    #[test]
+    fn the_total_gives_the_bits_of_evaluate() {
+        let ramp = Ramp::Time {
+            start: 2e-3,
+            duration: 4e-3,
+        };
+        let mut law = Blend::new(
+            KelvinVoigt::new(KelvinVoigtParams::default()).expect("valid"),
+            Sintering::new(SinteringParams::default()).expect("valid"),
+            ramp,
+        )
+        .expect("valid ramp");
+        let mut rng = SplitMix64::new(0x5eed_0002);
+        for _ in 0..500 {
+            let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+            let u = rng.log_uniform(1e-10, 1e-6);
+            let (mut a, mut b) = (BlendState::default(), BlendState::default());
+            for n in 0..10 {
+                let v = rng.range(-1e-2, 1e-2);
+                let kin = Kinematics::new(u * (1.0 + 0.1 * f64::from(n)), v, ri, rj, 1e-11, 2e-11);
+                let step = Step::new(1e-3, 1e-3 * f64::from(n), 1673.0).expect("valid step");
+                law.prepare(&step);
+                let f = law.evaluate(&kin, &mut a, &step);
+                let total = law.evaluate_total(&kin, &mut b, &step);
+                assert_eq!(f.total.to_bits(), total.to_bits(), "step {n}, {kin:?}");
+                assert_eq!(a, b, "step {n}");
+            }
+            assert!(a.active);
+        }
+        let out = Kinematics::new(-1e-9, 0.0, 1e-5, 1e-5, 1e-11, 1e-11);
+        let step = Step::new(1e-3, 0.0, 1673.0).expect("valid step");
+        assert_eq!(law.evaluate_total(&out, &mut BlendState::default(), &step), 0.0);
     }
 }

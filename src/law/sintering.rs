@@ -5,11 +5,12 @@
 //! force `F_s(a)`, the grain-boundary viscosity `eta(a, T)`, the Arrhenius `D_eff(T)`, the neck
 //! law `a(u)` and the equilibrium neck `a_eq`.
 
+use super::maxwell::MaxwellScheme;
 use super::maxwell::{Inverses, MaxwellState, advance_branch_with, branch_force, state_carrying};
 use super::{ContactForce, ContactModel, Step};
 use crate::error::ParameterError;
 use crate::geometry::Kinematics;
-use crate::material::{SinteringParams, Stiffness};
+use crate::material::{Damping, SinteringParams, SinteringRadius, Stiffness};
 use core::f64::consts::PI;
 
 /// Boltzmann constant `k_B` in J/K.
@@ -69,6 +70,39 @@ pub struct Sintering {
     activation_temperature: f64,
     /// What the last [`ContactModel::prepare`] computed from its step; NaN before the first.
     prepared: Prepared,
+    /// The parameters' form, matched once per contact instead of the stiffness, the dashpot,
+    /// the sintering radius and the scheme in turn.
+    form: Form,
+}
+
+/// The parameters of [`Sintering`] as they fix its evaluation: the illustrative set's choices
+/// (a constant stiffness, no elastic-rate dashpot, `R_s = 2 R*`, the exponential scheme)
+/// resolved at construction, anything else read from the parameters per contact (the same
+/// expressions, so both give the same bits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Form {
+    /// `k_n` constant, `c_e = 0`, `R_s = 2 R*`, [`MaxwellScheme::Exponential`].
+    Plain {
+        /// `k_n` in N/m.
+        k: f64,
+    },
+    /// Any other combination.
+    General,
+}
+
+impl Form {
+    fn of(params: &SinteringParams) -> Self {
+        match params {
+            SinteringParams {
+                stiffness: Stiffness::Constant(k),
+                elastic_damping: Damping::None,
+                sintering_radius: SinteringRadius::TwiceEffective,
+                scheme: MaxwellScheme::Exponential,
+                ..
+            } => Self::Plain { k: *k },
+            _ => Self::General,
+        }
+    }
 }
 
 /// The step's constants of the sintering law, computed once per step by
@@ -141,6 +175,7 @@ impl Sintering {
             prefactor: params.time_scale * params.boundary_diffusion * params.atomic_volume / BOLTZMANN,
             activation_temperature: params.activation_energy / GAS_CONSTANT,
             prepared: Prepared::NONE,
+            form: Form::of(&params),
         })
     }
 
@@ -238,13 +273,14 @@ impl Sintering {
     }
 
     /// `(F_s, a^2)` of the contact, `None` past the equilibrium neck (no driving force,
-    /// `eta = infinity`).
-    #[inline]
-    fn driving_and_neck_squared(&self, kin: &Kinematics) -> Option<(f64, f64)> {
+    /// `eta = infinity`), with `R_s` of kind `radius` (the law's
+    /// [`SinteringParams::sintering_radius`], or the value its form resolved).
+    #[inline(always)]
+    fn driving_and_neck_squared(&self, kin: &Kinematics, radius: SinteringRadius) -> Option<(f64, f64)> {
         // `eta` takes `a^2` straight from the neck law, so the sqrt is off its path.
         let a2 = self.neck_radius_squared(kin);
         let a = a2.sqrt();
-        let r_s = self.sintering_radius(kin);
+        let r_s = radius.at(kin);
         (a < r_s * self.sin_half).then(|| (self.driving_force(a, r_s), a2))
     }
 
@@ -252,7 +288,7 @@ impl Sintering {
     /// (`eta = infinity`) past the equilibrium neck.
     #[inline]
     fn driving_and_step_over_tau(&self, kin: &Kinematics, t: f64, dt_k: f64) -> (f64, f64) {
-        self.driving_and_neck_squared(kin)
+        self.driving_and_neck_squared(kin, self.params.sintering_radius)
             .map_or((0.0, 0.0), |(f_s, a2)| (f_s, self.step_over_tau(a2, t, dt_k)))
     }
 
@@ -260,11 +296,84 @@ impl Sintering {
     /// step and the stiffness is constant, else computed here for the contact's `k`.
     #[inline]
     fn step_constants(&self, t: f64, dt: f64, k: f64) -> Prepared {
-        if dt == self.prepared.dt && t == self.prepared.temperature {
+        // `dt == prepared.dt && t == prepared.temperature` in one test: for a step's `dt` and
+        // `t` (finite, > 0, so no signed zero or NaN) against a finite value or NaN, `==` is
+        // equality of the bits.
+        let key = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+        if key(dt, self.prepared.dt) | key(t, self.prepared.temperature) == 0 {
             self.prepared
         } else {
             Prepared::new(t, self.prepared_diffusivity(t), dt, k)
         }
+    }
+}
+
+impl Sintering {
+    /// The evaluation, [`ContactModel::evaluate`], always inlined: `evaluate` keeps the
+    /// inlining decision to its callers, [`ContactModel::evaluate_total`] forces it.
+    #[inline(always)]
+    fn evaluate_inline(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
+        if !kin.in_contact() {
+            return ContactForce::ZERO;
+        }
+        match self.form {
+            Form::Plain { k } => self.evaluate_with(
+                kin,
+                state,
+                step,
+                k,
+                0.0,
+                SinteringRadius::TwiceEffective,
+                MaxwellScheme::Exponential,
+            ),
+            Form::General => {
+                let k = self.params.stiffness.at(kin);
+                let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
+                self.evaluate_with(
+                    kin,
+                    state,
+                    step,
+                    k,
+                    c_e,
+                    self.params.sintering_radius,
+                    self.params.scheme,
+                )
+            }
+        }
+    }
+
+    /// The evaluation of a contact in contact, given its stiffness `k` (N/m), elastic-rate
+    /// dashpot `c_e` (N s/m), the sintering radius's kind and the scheme: inlined into each arm
+    /// of [`ContactModel::evaluate`]'s match on the form, so that a resolved form's constants
+    /// fold into it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        kin: &Kinematics,
+        state: &mut MaxwellState,
+        step: &Step,
+        k: f64,
+        c_e: f64,
+        sintering_radius: SinteringRadius,
+        scheme: MaxwellScheme,
+    ) -> ContactForce {
+        let dt = step.dt();
+        let c = self.step_constants(step.temperature(), dt, k);
+        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
+        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin, sintering_radius) {
+            Some((f_s, a2)) => {
+                let tau = a2 * a2 * c.tau_per_a4;
+                (f_s, tau, dt / tau, tau * c.inv_dt)
+            }
+            None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
+        };
+        let inverses = Inverses {
+            r: inv_r,
+            k_dt: c.inv_k_dt,
+        };
+        let parts = advance_branch_with(state, scheme, kin.normal_velocity, k, r, c_e, dt, inverses);
+        branch_force(state, parts, f_s, k, c_e, tau)
     }
 }
 
@@ -302,47 +411,27 @@ impl ContactModel for Sintering {
     /// Without the elastic-rate dashpot (`elastic_damping = None`): see
     /// [`ContactModel::quasi_static`].
     fn quasi_static(&self) -> Self {
+        let params = SinteringParams {
+            elastic_damping: Damping::None,
+            ..self.params
+        };
         Self {
-            params: SinteringParams {
-                elastic_damping: crate::material::Damping::None,
-                ..self.params
-            },
+            params,
+            form: Form::of(&params),
             ..*self
         }
     }
 
     #[inline]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
-        if !kin.in_contact() {
-            return ContactForce::ZERO;
-        }
-        let k = self.params.stiffness.at(kin);
-        let c_e = self.params.elastic_damping.coefficient(k, kin.effective_mass);
-        let dt = step.dt();
-        let c = self.step_constants(step.temperature(), dt, k);
-        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
-        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin) {
-            Some((f_s, a2)) => {
-                let tau = a2 * a2 * c.tau_per_a4;
-                (f_s, tau, dt / tau, tau * c.inv_dt)
-            }
-            None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
-        };
-        let inverses = Inverses {
-            r: inv_r,
-            k_dt: c.inv_k_dt,
-        };
-        let parts = advance_branch_with(
-            state,
-            self.params.scheme,
-            kin.normal_velocity,
-            k,
-            r,
-            c_e,
-            dt,
-            inverses,
-        );
-        branch_force(state, parts, f_s, k, c_e, tau)
+        self.evaluate_inline(kin, state, step)
+    }
+
+    /// [`Sintering`]'s evaluation inlined into the caller, which then computes the total and
+    /// the state only.
+    #[inline(always)]
+    fn evaluate_total(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> f64 {
+        self.evaluate_inline(kin, state, step).total
     }
 
     /// The Maxwell branch starts carrying `force + F_s`, so the total equals `force`.
@@ -421,5 +510,116 @@ impl TryFrom<SinteringParams> for Sintering {
 impl From<Sintering> for SinteringParams {
     fn from(law: Sintering) -> Self {
         law.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Form, Sintering};
+    use crate::law::{ContactModel, MaxwellScheme, MaxwellState, Step};
+    use crate::material::{Damping, SinteringParams, SinteringRadius, Stiffness};
+    use crate::{Kinematics, reference::SplitMix64};
+
+    /// Contacts of radii 8-12 um, overlaps 1e-10..1e-5 m (past the equilibrium neck for the
+    /// largest), velocities of either sign, and a step whose `r = dt/tau` spans both sides of
+    /// the exponential update's 0.01.
+    fn contacts() -> Vec<Kinematics> {
+        let mut rng = SplitMix64::new(0x5eed_0001);
+        (0..2000)
+            .map(|_| {
+                let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+                let u = rng.log_uniform(1e-10, 1e-5);
+                let v = rng.range(-1e-2, 1e-2);
+                Kinematics::new(u, v, ri, rj, 1e-11, 2e-11)
+            })
+            .collect()
+    }
+
+    /// Five steps of every contact, through `evaluate` of `law` and of `other`, and through
+    /// `evaluate_total` of `law`: the same bits.
+    fn same_bits(law: &Sintering, other: &Sintering, steps: &[Step]) {
+        for kin in contacts() {
+            let (mut a, mut b, mut c) = (
+                MaxwellState::default(),
+                MaxwellState::default(),
+                MaxwellState::default(),
+            );
+            for step in steps {
+                let fa = law.evaluate(&kin, &mut a, step);
+                let fb = other.evaluate(&kin, &mut b, step);
+                let total = law.evaluate_total(&kin, &mut c, step);
+                assert_eq!(format!("{fa:?}"), format!("{fb:?}"), "{kin:?}");
+                assert_eq!(fa.total.to_bits(), total.to_bits(), "{kin:?}");
+                assert_eq!(a, b);
+                assert_eq!(a, c);
+            }
+        }
+    }
+
+    /// The form resolved at construction gives the bits of the general path, prepared or
+    /// not, and `evaluate_total` the bits of `evaluate`'s total, for the default parameters
+    /// and for others that take the general path.
+    #[test]
+    fn the_resolved_form_and_the_total_give_the_same_bits() {
+        let t = 1673.0;
+        let steps: Vec<Step> = [1e-3, 1e-3, 2e-3, 1e-1, 1e-3]
+            .iter()
+            .scan(0.0, |time, &dt| {
+                *time += dt;
+                Some(Step::new(dt, *time, t).expect("valid step"))
+            })
+            .collect();
+        let plain = Sintering::new(SinteringParams::default()).expect("valid");
+        assert_eq!(plain.form, Form::Plain { k: 1e4 });
+        let general = Sintering {
+            form: Form::General,
+            ..plain
+        };
+        same_bits(&plain, &general, &steps);
+        let (mut prepared, mut general_prepared) = (plain, general);
+        prepared.prepare(&steps[0]);
+        general_prepared.prepare(&steps[0]);
+        same_bits(&prepared, &general, &steps);
+        same_bits(&prepared, &general_prepared, &steps);
+        // Each choice out of the plain form.
+        let others = [
+            SinteringParams {
+                elastic_damping: Damping::Ratio(0.5),
+                ..SinteringParams::default()
+            },
+            SinteringParams {
+                sintering_radius: SinteringRadius::Smaller,
+                ..SinteringParams::default()
+            },
+            SinteringParams {
+                stiffness: Stiffness::Hertz {
+                    youngs_modulus: 1e9,
+                    poisson_ratio: 0.3,
+                    reference_overlap: 1e-8,
+                },
+                ..SinteringParams::default()
+            },
+        ];
+        for params in others
+            .into_iter()
+            .chain(MaxwellScheme::ALL.map(|scheme| SinteringParams {
+                scheme,
+                ..SinteringParams::default()
+            }))
+        {
+            let mut law = Sintering::new(params).expect("valid");
+            let expected = if params == SinteringParams::default() {
+                Form::Plain { k: 1e4 }
+            } else {
+                Form::General
+            };
+            assert_eq!(law.form, expected, "{params:?}");
+            same_bits(&law, &law, &steps);
+            law.prepare(&steps[1]);
+            same_bits(&law, &law, &steps);
+        }
+        // The quasi-static law resolves its own form.
+        let damped = Sintering::new(others[0]).expect("valid");
+        assert_eq!(damped.quasi_static().form, Form::Plain { k: 1e4 });
     }
 }
