@@ -11,7 +11,8 @@
 //!
 //! `cargo run --release --example network_free_sintering -- data:/tmp/packing_10k.data 36000 1e-4 1e-5`
 //!
-//! Progress lines (every 20 steps) go to stderr. One thread: `RAYON_NUM_THREADS=1`.
+//! Progress lines (every 10 steps, with the refused steps, Newton updates and CG iterations so
+//! far) go to stderr. One thread: `RAYON_NUM_THREADS=1`.
 #[path = "network_support/packing.rs"]
 mod packing;
 
@@ -81,9 +82,10 @@ fn main() {
             c += r.contact_seconds;
             a += r.assembly_seconds;
             s += r.solve_seconds;
-            if net.steps() % 20 == 0 {
+            if net.steps() % 10 == 0 {
                 eprintln!(
-                    "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s cpu {:.1} s",
+                    "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s cpu {:.1} s, \
+                     {rejected} refused, Newton {newton}, CG {cg}",
                     net.steps(),
                     net.time(),
                     net.dt(),

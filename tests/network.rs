@@ -652,3 +652,78 @@ fn a_neck_pulled_apart_opens_and_the_pair_leaves() {
     }
     assert!(most_tension < 0.0);
 }
+
+// Step control: the error norm of a packing's step doubling, measured where a contact closes.
+
+/// Three equal spheres, 1 and 2 each sintered to 0 (necks of `0.1 R`) at an angle `theta` at
+/// 0, free in an unbounded domain: the growing necks draw 1 and 2 towards 0, and at an angle
+/// just above 60 degrees into touch with each other.
+fn triangle(theta: f64, tolerance: f64) -> NetworkSolver<Sintering, KelvinVoigt> {
+    let a0 = 0.1 * R;
+    let d = 2.0 * R - a0 * a0 / (2.0 * R);
+    let (c, s) = ((0.5 * theta).cos(), (0.5 * theta).sin());
+    let x = vec![
+        DVec3::ZERO,
+        DVec3::new(d * c, d * s, 0.0),
+        DVec3::new(d * c, -d * s, 0.0),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 3], vec![R; 3], 5900.0, 1.0).unwrap();
+    let params = pair_params(tolerance, Schedule::temperature(1673.0).unwrap());
+    NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params).unwrap()
+}
+
+/// The overlap of spheres 1 and 2 of [`triangle`].
+fn closing_overlap(net: &NetworkSolver<Sintering, KelvinVoigt>) -> f64 {
+    let p = net.particles();
+    2.0 * R - (p.position[2] - p.position[1]).length()
+}
+
+/// Runs a [`triangle`] until the free pair's neck reaches `0.4 R`; returns the steps, the
+/// step at which 1 and 2 first touch (0 if never), their overlap at the end and the largest
+/// residual of the accepted steps.
+fn run_triangle(theta: f64, tolerance: f64) -> (u64, u64, f64, f64) {
+    let law = sintering();
+    let a0 = 0.1 * R;
+    let kin = Kinematics::new(a0 * a0 / (2.0 * R), 0.0, R, R, 1.0, 1.0);
+    let temperature = Schedule::temperature(1673.0).unwrap();
+    let end = ExactNeck::new(&law, &kin, 0.0)
+        .unwrap()
+        .time_at_neck(0.4 * R, &temperature);
+    let mut net = triangle(theta, tolerance);
+    let (mut touch, mut residual) = (0, 0.0f64);
+    while net.time() < end {
+        net.step_toward(end).unwrap();
+        if touch == 0 && closing_overlap(&net) > 0.0 {
+            touch = net.steps();
+        }
+        residual = residual.max(net.report().residual);
+    }
+    (net.steps(), touch, closing_overlap(&net), residual)
+}
+
+/// A contact that closes inside a packing costs tens of steps, not hundreds: the error
+/// estimate holds a contact's overlap to the tolerance relative to at least the mean overlap
+/// (not a hundredth of it), in a root mean square over the contacts. The triangle whose
+/// third pair closes takes at most 120 steps more than the one whose third pair stays apart
+/// (measured at tolerance `1e-4`: 88 more; 263 more under the largest contact's error with the
+/// floor at a hundredth of the mean overlap). The closed neck's overlap at the end is printed
+/// against a run at `1e-6`: they differ by some 15 % (under either error norm): a contact that
+/// closes inside a step is loaded over the whole step, a first-order error in its touch.
+#[test]
+fn a_contact_closing_in_a_packing_costs_tens_of_steps() {
+    // Touch when the free necks' overlap reaches 0.03 R.
+    let closing = 2.0 * (1.0f64 / (2.0 - 0.03)).asin();
+    let (open_steps, open_touch, open_gap, _) = run_triangle(0.5 * std::f64::consts::PI, 1e-4);
+    assert_eq!(open_touch, 0);
+    assert!(open_gap < 0.0);
+    let (steps, touch, u, residual) = run_triangle(closing, 1e-4);
+    let (tight_steps, _, u_tight, _) = run_triangle(closing, 1e-6);
+    println!(
+        "triangle: {open_steps} steps with the third pair apart, {steps} with it closing at step {touch}; \
+         its overlap at the end {u:e} m (tolerance 1e-6: {u_tight:e} m, {tight_steps} steps); \
+         largest residual {residual:e}"
+    );
+    assert!(residual <= 1e-8, "balance {residual:e}");
+    assert!(touch > 0 && u > 0.0);
+    assert!(steps <= open_steps + 120, "{steps} steps against {open_steps}");
+}

@@ -70,6 +70,8 @@ struct Balance {
     merit: f64,
     /// The step's drag `c_d/dt`, N/m.
     drag: f64,
+    /// A residual whose 2-norm is below this (N) is in balance ([`balance_target`]).
+    target: f64,
 }
 
 impl Balance {
@@ -77,6 +79,36 @@ impl Balance {
         self.residual <= newton_tolerance.max(self.floor)
             && self.stress_error <= self.stress_tolerance.max(self.stress_floor)
     }
+
+    /// The relative tolerance of the linear solve of the next Newton update: the solver's
+    /// `linear_tolerance`, loosened (to at most [`LOOSEST_LINEAR`]) where it would solve below
+    /// what the balance needs: a linear residual of half [`Balance::target`] is in balance, so
+    /// solving further than `target / (2 |G|)` only moves the iterate within the balance.
+    fn linear_tolerance(&self, linear_tolerance: f64) -> f64 {
+        let norm = self.merit.sqrt();
+        if norm > 0.0 {
+            linear_tolerance.max((0.5 * self.target / norm).min(LOOSEST_LINEAR))
+        } else {
+            linear_tolerance
+        }
+    }
+}
+
+/// The loosest relative tolerance of a Newton update's linear solve (see
+/// [`Balance::linear_tolerance`]): a tenth still lowers `|G|^2` a hundredfold along a full
+/// update, far inside the line search's descent test.
+const LOOSEST_LINEAR: f64 = 0.1;
+
+/// The 2-norm (N, the box's border unknown in its own units) below which a residual is in
+/// balance: each particle's out-of-balance force below `newton_tolerance` times the force
+/// scale (its length is at most the 2-norm), and the box's border residual below the
+/// stress tolerance times `3 V / ell` (`stress` the larger of the stress tolerance and its
+/// round-off floor, Pa; `ell` the set's length scale, m; `volume` m^3; no box: `None`).
+fn balance_target(newton_tolerance: f64, force_scale: f64, box_stress: Option<(f64, f64, f64)>) -> f64 {
+    let particles = newton_tolerance * force_scale;
+    box_stress.map_or(particles, |(stress, ell, volume)| {
+        particles.min(stress * 3.0 * volume / ell)
+    })
 }
 
 /// How a round of [`NetworkSolver::newton`] ended.
@@ -610,7 +642,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 &mut op,
                 &g,
                 &mut dz,
-                self.params.linear_tolerance,
+                balance.linear_tolerance(self.params.linear_tolerance),
                 self.params.max_linear_iterations,
             );
             times[2] += clock.elapsed().as_secs_f64();
@@ -774,14 +806,21 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             / (3.0 * volume);
         let merit = g.dot(g);
         times[1] += clock.elapsed().as_secs_f64();
+        let stress_tolerance = 1e-9 * ctx.sigma.abs().max(1.0);
+        let target = balance_target(
+            self.params.newton_tolerance.max(floor),
+            force_scale,
+            box_b.map(|_| (stress_tolerance.max(stress_floor), set.ell, volume)),
+        );
         Balance {
             residual,
             stress_error,
             floor,
-            stress_tolerance: 1e-9 * ctx.sigma.abs().max(1.0),
+            stress_tolerance,
             stress_floor,
             merit,
             drag,
+            target,
         }
     }
 
@@ -1024,18 +1063,22 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         }
     }
 
-    /// The step-doubling estimate over the tolerance: the largest difference of a contact's
-    /// end-of-step overlap between the full step and the two half steps, relative to the
-    /// overlap (at least a hundredth of the mean overlap of the touching contacts); a contact
-    /// apart at the end of both does not count.
+    /// The step-doubling estimate over the tolerance: the root mean square over the contacts
+    /// of the difference of a contact's end-of-step overlap between the full step and the two
+    /// half steps, relative to the overlap, and at least to the mean overlap of the touching
+    /// contacts (see [`ERROR_FLOOR`]); a contact apart at the end of both does not count.
     fn error_estimate(&self, start: &Start<L::State, W::State>, big: &Solution, two: &Solution) -> f64 {
         let (pairs, n) = (self.list.pairs().len(), self.particles.len());
         let [sum, count] = par::sum(two.lin.len(), |k| {
             let u = two.lin[k].overlap;
             if u > 0.0 { [u, 1.0] } else { [0.0, 0.0] }
         });
-        let floor = if count > 0.0 { 0.01 * sum / count } else { 0.0 };
-        let mut err: f64 = 0.0;
+        let floor = if count > 0.0 {
+            ERROR_FLOOR * sum / count
+        } else {
+            0.0
+        };
+        let (mut squares, mut counted) = (0.0f64, 0u64);
         for (c, l) in two.set.contacts.iter().zip(&two.lin) {
             if let Some(k) = start.in_big(c, pairs, n) {
                 let ub = big.lin[k].overlap;
@@ -1044,12 +1087,37 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     continue;
                 }
                 let scale = l.overlap.abs().max(floor).max(f64::MIN_POSITIVE);
-                err = err.max((l.overlap - ub).abs() / scale);
+                let e = (l.overlap - ub) / scale;
+                squares += e * e;
+                counted += 1;
             }
         }
-        err / self.params.tolerance
+        if counted == 0 {
+            return 0.0;
+        }
+        (squares / counted as f64).sqrt() / self.params.tolerance
     }
 }
+
+/// The floor of the error estimate's scale, as a fraction of the mean overlap of the touching
+/// contacts: a contact's overlap difference between the full and the two half steps counts
+/// relative to its overlap, and to at least this fraction of the mean overlap. At 1 a contact
+/// thinner than the mean is held to an absolute error of `tolerance` times the mean overlap:
+/// the accuracy of the positions, and of the density, that the packing's own contacts set.
+/// A smaller floor (`0.01` before) follows every fresh neck's `(t - t_touch)^(1/3)` start
+/// from a relative error of `tolerance` on an overlap a hundredth of the mean: measured on
+/// the free sintering scene (300 spheres, 10 h at 1673 K), 200 to 300 steps per contact that
+/// closes (`docs/network.md`, *Step control*).
+///
+/// The contacts' errors are then summed as a root mean square, not maxed: the density, and
+/// the positions on average, are what the packing's accuracy is about, and under the largest
+/// contact's error each contact that closes sets the step by its own clock (its neck's error
+/// `u (dt/tau)^2` a time `tau` after its touch keeps `dt/tau` near `sqrt(tolerance)` for some
+/// `3/sqrt(tolerance)` steps, whatever the floor), and on a packing where contacts close all
+/// the time the steps follow the youngest. Under the mean one young contact weighs
+/// `1/sqrt(contacts)`. On two spheres (one contact) and on a lattice (all alike) the two
+/// norms agree.
+const ERROR_FLOOR: f64 = 1.0;
 
 /// Whether a step of `dt` refused with the error estimate `err` (over the tolerance) crosses
 /// a jump or a singularity of the solution, given the last refusal `(dt0, err0)` of the same
@@ -1156,9 +1224,44 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let drag = regularise::drag(self.params.drag_ratio, touching_mean_tangent(&lin));
         let mut lambda = Vector::default();
         let clock = Instant::now();
+        // To half the balance's target (as a Newton update's last solve; no finer than the
+        // two half steps' own balance): the extrapolated state is then in balance as the two
+        // half steps are, and solving further only moves it within the balance (`1e-12`
+        // before: a third of the CG iterations of a step on the pressed 10k packing).
+        let tolerance = {
+            let force_scale = par::max(lin.len(), |k| {
+                let f = &lin[k].force;
+                f.total
+                    .abs()
+                    .max(f.driving.abs())
+                    .max(f.viscous.abs())
+                    .max(f.elastic.abs())
+            })
+            .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
+            .max(f64::MIN_POSITIVE);
+            let stress = (1e-9 * sigma.abs().max(1.0)).max(two.stress_error);
+            let target = balance_target(
+                self.params.newton_tolerance.max(two.residual),
+                force_scale,
+                set.box_border
+                    .map(|_| (stress, set.ell, self.volume_of(&self.domain))),
+            );
+            let norm = g.dot(&g).sqrt();
+            if norm > 0.0 {
+                (0.5 * target / norm).clamp(1e-12, self.params.linear_tolerance)
+            } else {
+                1e-12
+            }
+        };
         let projection = {
             let mut op = Operator::new(set, &lin, drag, 0.0);
-            linear::pcg(&mut op, &g, &mut lambda, 1e-12, self.params.max_linear_iterations)
+            linear::pcg(
+                &mut op,
+                &g,
+                &mut lambda,
+                tolerance,
+                self.params.max_linear_iterations,
+            )
         };
         let projection = (projection.iterations, clock.elapsed().as_secs_f64());
         let dt = two.step.dt();
