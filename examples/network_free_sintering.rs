@@ -82,6 +82,21 @@ fn main() {
             c += r.contact_seconds;
             a += r.assembly_seconds;
             s += r.solve_seconds;
+            // Steps far below the time scale: each one, with its estimate (above 1: a jump).
+            if net.dt() < 1e-4 * net.time() {
+                eprintln!(
+                    "tolerance {tolerance:e}: step {} t {:.10e} s dt {:.3e} s: estimate {:.3e}, {} refused, \
+                     Newton {}, CG {}, residual {:.2e}",
+                    net.steps(),
+                    net.time(),
+                    net.dt(),
+                    r.error,
+                    r.rejected,
+                    r.newton_iterations,
+                    r.linear_iterations,
+                    r.residual
+                );
+            }
             if net.steps() % 10 == 0 {
                 eprintln!(
                     "tolerance {tolerance:e}: step {} t {:.4e} s dt {:.3e} s density {:.6} wall {:.1} s cpu {:.1} s, \

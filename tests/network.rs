@@ -707,8 +707,9 @@ fn run_triangle(theta: f64, tolerance: f64) -> (u64, u64, f64, f64) {
 /// third pair closes takes at most 120 steps more than the one whose third pair stays apart
 /// (measured at tolerance `1e-4`: 88 more; 263 more under the largest contact's error with the
 /// floor at a hundredth of the mean overlap). The closed neck's overlap at the end is printed
-/// against a run at `1e-6`: they differ by some 15 % (under either error norm): a contact that
-/// closes inside a step is loaded over the whole step, a first-order error in its touch.
+/// against a run at `1e-6`: they differ by some 15 % (under either error norm; not traced:
+/// likely a first-order error in the touch, a contact closing inside a step being loaded over
+/// the whole step).
 #[test]
 fn a_contact_closing_in_a_packing_costs_tens_of_steps() {
     // Touch when the free necks' overlap reaches 0.03 R.

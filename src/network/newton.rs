@@ -94,6 +94,21 @@ impl Balance {
     }
 }
 
+/// The force scale of a balance, N: the largest of the contacts' forces and their parts
+/// (total, driving, viscous, elastic) and of the servo walls' targets `wall_targets`.
+fn force_scale(lin: &[Linear], wall_targets: &[f64]) -> f64 {
+    par::max(lin.len(), |k| {
+        let f = &lin[k].force;
+        f.total
+            .abs()
+            .max(f.driving.abs())
+            .max(f.viscous.abs())
+            .max(f.elastic.abs())
+    })
+    .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
+    .max(f64::MIN_POSITIVE)
+}
+
 /// The loosest relative tolerance of a Newton update's linear solve (see
 /// [`Balance::linear_tolerance`]): a tenth still lowers `|G|^2` a hundredfold along a full
 /// update, far inside the line search's descent test.
@@ -774,16 +789,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             box_target: 3.0 * volume * ctx.sigma,
         };
         assembly::residual(set, lin, z, &loads, g);
-        let force_scale = par::max(lin.len(), |k| {
-            let f = &lin[k].force;
-            f.total
-                .abs()
-                .max(f.driving.abs())
-                .max(f.viscous.abs())
-                .max(f.elastic.abs())
-        })
-        .max(ctx.wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
-        .max(f64::MIN_POSITIVE);
+        let force_scale = force_scale(lin, ctx.wall_targets);
         let n = g.p.len();
         let box_b = set.box_border;
         let worst = par::max(n, |i| g.p[i].length()).max(
@@ -1101,22 +1107,18 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
 
 /// The floor of the error estimate's scale, as a fraction of the mean overlap of the touching
 /// contacts: a contact's overlap difference between the full and the two half steps counts
-/// relative to its overlap, and to at least this fraction of the mean overlap. At 1 a contact
-/// thinner than the mean is held to an absolute error of `tolerance` times the mean overlap:
-/// the accuracy of the positions, and of the density, that the packing's own contacts set.
-/// A smaller floor (`0.01` before) follows every fresh neck's `(t - t_touch)^(1/3)` start
-/// from a relative error of `tolerance` on an overlap a hundredth of the mean: measured on
-/// the free sintering scene (300 spheres, 10 h at 1673 K), 200 to 300 steps per contact that
-/// closes (`docs/network.md`, *Step control*).
-///
-/// The contacts' errors are then summed as a root mean square, not maxed: the density, and
-/// the positions on average, are what the packing's accuracy is about, and under the largest
-/// contact's error each contact that closes sets the step by its own clock (its neck's error
-/// `u (dt/tau)^2` a time `tau` after its touch keeps `dt/tau` near `sqrt(tolerance)` for some
-/// `3/sqrt(tolerance)` steps, whatever the floor), and on a packing where contacts close all
-/// the time the steps follow the youngest. Under the mean one young contact weighs
-/// `1/sqrt(contacts)`. On two spheres (one contact) and on a lattice (all alike) the two
-/// norms agree.
+/// relative to its overlap, and to at least this fraction of the mean overlap, so that a
+/// contact thinner than the mean is held to an absolute error of `tolerance` times the mean
+/// overlap: the accuracy of the positions, and of the density, that the packing's own
+/// contacts set. The contacts' errors are then summed as a root mean square, not maxed: under
+/// the largest contact's error each contact that closes sets the step by its own clock (its
+/// neck's error `u (dt/tau)^2` a time `tau` after its touch keeps `dt/tau` near
+/// `sqrt(tolerance)`), and on a packing where contacts close all the time the steps follow the
+/// youngest; under the mean one contact weighs `1/sqrt(contacts)`. On two spheres (one
+/// contact) and on a lattice (all alike) the two norms agree. Measured on the free sintering
+/// scene (300 spheres, 10 h at 1673 K): the largest contact's error with the floor at a
+/// hundredth of the mean overlap took 200 to 300 steps per contact that closes
+/// (`docs/network.md`, *The error norm*).
 const ERROR_FLOOR: f64 = 1.0;
 
 /// Whether a step of `dt` refused with the error estimate `err` (over the tolerance) crosses
@@ -1229,16 +1231,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         // half steps are, and solving further only moves it within the balance (`1e-12`
         // before: a third of the CG iterations of a step on the pressed 10k packing).
         let tolerance = {
-            let force_scale = par::max(lin.len(), |k| {
-                let f = &lin[k].force;
-                f.total
-                    .abs()
-                    .max(f.driving.abs())
-                    .max(f.viscous.abs())
-                    .max(f.elastic.abs())
-            })
-            .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
-            .max(f64::MIN_POSITIVE);
+            let force_scale = force_scale(&lin, &wall_targets);
             let stress = (1e-9 * sigma.abs().max(1.0)).max(two.stress_error);
             let target = balance_target(
                 self.params.newton_tolerance.max(two.residual),
@@ -1323,15 +1316,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         }
         // The balance of the extrapolated state, for the report.
         assembly::residual(&extrapolated.set, &extrapolated.lin, &zero, &loads, &mut g);
-        let force_scale = par::max(extrapolated.lin.len(), |k| {
-            let f = &extrapolated.lin[k].force;
-            f.total
-                .abs()
-                .max(f.driving.abs())
-                .max(f.viscous.abs())
-                .max(f.elastic.abs())
-        })
-        .max(f64::MIN_POSITIVE);
+        let force_scale = force_scale(&extrapolated.lin, &[]);
         let box_b = set.box_border;
         let worst = par::max(n, |i| g.p[i].length()).max(
             (0..set.borders())
