@@ -652,3 +652,159 @@ fn a_neck_pulled_apart_opens_and_the_pair_leaves() {
     }
     assert!(most_tension < 0.0);
 }
+
+// --- Contacts that close by creep, and walls under a servo (the hot-pressing run's stalls) ---
+
+/// The overlap of particles `a` and `b` (negative: the gap).
+fn overlap_of<W: ContactModel>(net: &NetworkSolver<Sintering, W>, a: usize, b: usize) -> f64 {
+    let p = net.particles();
+    p.radius[a] + p.radius[b] - (p.position[b] - p.position[a]).length()
+}
+
+/// Three equal spheres: A touching B and C with the neck `0.01 R_s`, B and C apart by `gap`.
+/// As the two necks grow, B and C creep towards A and towards each other.
+fn vee(gap: f64) -> NetworkSolver<Sintering, KelvinVoigt> {
+    let u0 = start_overlap(R, R);
+    let d = 2.0 * R - u0;
+    let half = ((2.0 * R + gap) / (2.0 * d)).asin();
+    let x = vec![
+        DVec3::ZERO,
+        DVec3::new(d * half.cos(), d * half.sin(), 0.0),
+        DVec3::new(d * half.cos(), -d * half.sin(), 0.0),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 3], vec![R; 3], 5900.0, 1.0).unwrap();
+    let params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params).unwrap()
+}
+
+/// A pair that creeps shut is brought into touch and closes (`docs/network.md`, *Contacts
+/// that close*). Its neck grows from the touch as `(t - t_touch)^(1/3)`, so a step across the
+/// touch carries an error that falls only as `dt^(1/3)` and is refused, while the shorter
+/// retry ends before the touch: without `close_touching` the gap shrank with the steps
+/// without end (the hot-pressing run stalled so at 0.0619174 s, steps of 1e-12 s).
+#[test]
+fn a_pair_that_creeps_shut_closes_and_the_run_goes_on() {
+    let u0 = start_overlap(R, R);
+    let mut net = vee(0.5 * u0);
+    // The driving force of a neck at its touch, `F_s(0)`: the force scale of the run (the
+    // cluster carries no load, so its necks' total forces are 0 in balance).
+    let f_s = {
+        let law = sintering();
+        law.driving_force(
+            0.0,
+            law.sintering_radius(&Kinematics::new(0.0, 0.0, R, R, 1.0, 1.0)),
+        )
+    };
+    // The largest force left on a sphere (the contacts' sum) over `F_s(0)`.
+    let imbalance = |net: &NetworkSolver<Sintering, KelvinVoigt>| {
+        let left = net
+            .particles()
+            .force
+            .iter()
+            .fold(0.0f64, |m, f| m.max(f.length()));
+        left / f_s
+    };
+    let mut worst = 0.0f64;
+    while overlap_of(&net, 1, 2) <= 0.0 {
+        net.step().unwrap();
+        worst = worst.max(imbalance(&net));
+        assert!(
+            net.steps() < 3000,
+            "B and C still apart by {:e} m at t = {:e} s (step {:e} s)",
+            -overlap_of(&net, 1, 2),
+            net.time(),
+            net.dt()
+        );
+    }
+    let (t_touch, steps_touch, u_touch) = (net.time(), net.steps(), overlap_of(&net, 1, 2));
+    while net.time() < 2.0 * t_touch {
+        net.step().unwrap();
+        worst = worst.max(imbalance(&net));
+        assert!(
+            net.steps() < steps_touch + 3000,
+            "stuck at t = {:e} s",
+            net.time()
+        );
+    }
+    println!(
+        "touch at t = {t_touch:e} s after {steps_touch} steps; t = {:e} s after {} steps; largest imbalance {worst:e}",
+        net.time(),
+        net.steps()
+    );
+    assert!(worst <= 1e-6, "imbalance {worst:e}");
+    // The new neck grew: its overlap at twice the touch time against the one at its touch.
+    let u_end = overlap_of(&net, 1, 2);
+    println!("B-C overlap {u_touch:e} m at the touch, {u_end:e} m at the end");
+    assert!(u_end > 10.0 * u_touch.max(0.0) && u_end > 0.0);
+}
+
+/// A sphere pressed on a fixed Kelvin-Voigt floor by a servo punch whose pressure ramps up,
+/// then held: the quasi-static model has no mass to set the walls' dashpot by, so both wall
+/// contacts are springs, and at the end of every step each carries the target pressure times
+/// the area, `k_n u = P(t) A`, as the hot-pressing die's walls do.
+#[test]
+fn a_sphere_pressed_on_a_kelvin_voigt_wall_by_a_servo_carries_the_target_load() {
+    let area = 4.0 * R * R;
+    let pressure = Schedule::new(
+        "pressure",
+        ScheduleSpec::Table(vec![(0.0, 1e6), (1e-3, 2e6)]),
+        sinterdem::schedule::Sign::NonNegative,
+    )
+    .unwrap();
+    let touch = 1e-9;
+    let p = Particles::new(
+        vec![DVec3::new(0.0, 0.0, R - touch)],
+        vec![DVec3::ZERO],
+        vec![R],
+        5900.0,
+        1.0,
+    )
+    .unwrap();
+    let servo = WallMotion::Servo {
+        pressure: pressure.clone(),
+        gain: 1e-10,
+        max_speed: 1e-3,
+    };
+    let walls = vec![
+        Wall::new(DVec3::ZERO, DVec3::Z, WallMotion::Fixed, area).unwrap(),
+        Wall::new(
+            DVec3::new(0.0, 0.0, 2.0 * R - 2.0 * touch),
+            -DVec3::Z,
+            servo,
+            area,
+        )
+        .unwrap(),
+    ];
+    let params = pair_params(1e-4, Schedule::temperature(1673.0).unwrap());
+    let mut net = NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), walls, params).unwrap();
+    let mut worst = 0.0f64;
+    while net.time() < 2e-3 {
+        net.step_until(2e-3).unwrap();
+        let target = pressure.value(net.time()) * area;
+        for w in net.walls() {
+            worst = worst.max((w.force().length() / target - 1.0).abs());
+        }
+        assert!(
+            net.steps() < 200,
+            "{} steps to t = {:e} s",
+            net.steps(),
+            net.time()
+        );
+    }
+    // The floor's overlap is the spring's: `P A / k_n` with the held pressure.
+    let k = match wall_law().params().stiffness {
+        Stiffness::Constant(k) => k,
+        _ => unreachable!("the default stiffness is constant"),
+    };
+    let u = R - net.particles().position[0].z;
+    let want = 2e6 * area / k;
+    println!(
+        "{} steps, wall forces against P A: {worst:e}; floor overlap {u:e} m against {want:e} m",
+        net.steps()
+    );
+    assert!(worst <= 1e-9, "wall force off P A by {worst:e}");
+    assert!(
+        (u / want - 1.0).abs() <= 1e-6,
+        "overlap {u:e} m, P A / k_n {want:e} m"
+    );
+}

@@ -428,6 +428,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// `eta/k_n` (1e-13 s for a fresh sintering neck) and kicks the balance through the
     /// elastic-rate dashpot however short the step (`docs/network.md`, *Contacts that close*).
     pub(super) fn activate_fresh(&mut self) -> Result<(), NetworkError> {
+        self.close_touching();
         let floor = self.params.smallest_overlap;
         let fresh = L::State::default();
         let p = &self.particles;
@@ -632,6 +633,14 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let u = ra + rb - dist;
             if self.released[k] > 0.0 {
                 if u <= 0.0 || u > 2.0 * self.released[k] {
+                    // Apart: marked as opened, so that `close_touching` does not bring it
+                    // straight back.
+                    self.released[k] = if u <= 0.0 { OPENED } else { 0.0 };
+                }
+                continue;
+            }
+            if self.released[k] == OPENED {
+                if u > floor * (ra * rb / (ra + rb)) || -u > self.touch_gap() {
                     self.released[k] = 0.0;
                 }
                 continue;
@@ -650,6 +659,74 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         }
     }
 }
+
+impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
+    /// The gap (m) below which [`close_touching`](Self::close_touching) brings a pair into
+    /// touch: [`TOUCH_GAP`] of what the error control resolves, its tolerance times its floor
+    /// (a hundredth of the mean overlap of the touching contacts).
+    pub(super) fn touch_gap(&self) -> f64 {
+        let small = if self.stats.contacts > 0 {
+            0.01 * self.stats.overlap_sum / self.stats.contacts as f64
+        } else {
+            0.0
+        };
+        TOUCH_GAP * self.params.tolerance * small
+    }
+
+    /// Brings into touch, at a step's start, every particle pair apart by less than
+    /// [`touch_gap`](Self::touch_gap) (a law with a driving force only; not a pair that has
+    /// just opened, see [`release_opening`](Self::release_opening)): both spheres move along
+    /// their line of centres, by half the gap each, to the overlap `2 smallest_overlap R*`
+    /// (at least `1e-12 R*`), and the pair joins the step as a fresh contact.
+    ///
+    /// Without it, a pair creeping towards its touch is never closed: a neck's overlap grows
+    /// from its touch as `(t - t_touch)^(1/3)`, so a step in which it closes carries an error
+    /// that falls only as `dt^(1/3)` and is refused (about 40 times the tolerance, measured on
+    /// the hot-pressing hand-over), while the shorter retry ends before the touch and is
+    /// accepted; the gap then shrinks with the steps without end (from `1.4e-11` m to `1.2e-17`
+    /// m, with steps of `4e-6` s shrinking to `1e-12` s at 0.0619174 s). The moves are far below
+    /// what the error control resolves.
+    pub(super) fn close_touching(&mut self) {
+        if !self.law.has_driving() {
+            return;
+        }
+        let gap = self.touch_gap();
+        if gap <= 0.0 {
+            return;
+        }
+        let floor = self.params.smallest_overlap;
+        if self.released.len() != self.list.pairs().len() {
+            self.released.resize(self.list.pairs().len(), 0.0);
+        }
+        let fresh = L::State::default();
+        for (k, pair) in self.list.pairs().iter().enumerate() {
+            if self.released[k] != 0.0 || self.states[k] != fresh {
+                continue;
+            }
+            let p = &mut self.particles;
+            let (a, b) = (pair.i as usize, pair.j as usize);
+            let d = p.position[b] + self.domain.shift(pair.image) - p.position[a];
+            let (ra, rb) = (p.radius[a], p.radius[b]);
+            let r_eff = ra * rb / (ra + rb);
+            let u = ra + rb - d.length();
+            if u > floor * r_eff || -u >= gap {
+                continue;
+            }
+            let target = (2.0 * floor).max(1e-12) * r_eff;
+            let n = d / d.length();
+            let shift = 0.5 * (target - u) * n;
+            p.position[a] += shift;
+            p.position[b] -= shift;
+        }
+    }
+}
+
+/// What [`NetworkSolver::close_touching`] closes, as a fraction of the error control's
+/// resolution of an overlap.
+const TOUCH_GAP: f64 = 1e-3;
+
+/// `released` of a pair that was let go and has opened since.
+const OPENED: f64 = -1.0;
 
 /// How many steps ahead [`NetworkSolver::release_opening`] lets an opening contact go.
 const RELEASE_STEPS: f64 = 100.0;
