@@ -808,3 +808,39 @@ fn a_sphere_pressed_on_a_kelvin_voigt_wall_by_a_servo_carries_the_target_load() 
         "overlap {u:e} m, P A / k_n {want:e} m"
     );
 }
+
+/// A pair apart by less than what the error control resolves counts as touching: at a step's
+/// start it is brought into touch (both spheres moved by half the gap) and its neck starts.
+/// Three spheres in a row: A and B sinter (B moves towards A, away from C), and C, a rattler,
+/// sits `0.5e-3 tolerance` of the error control's floor (a hundredth of the mean overlap)
+/// from B. Without the rule C is never touched (the gap only grows); with it the pair B-C
+/// closes at the first step and its neck grows.
+#[test]
+fn a_pair_apart_by_less_than_the_resolution_is_brought_into_touch() {
+    let u0 = start_overlap(R, R);
+    let tolerance = 1e-4;
+    let gap = 0.5e-3 * tolerance * 0.01 * u0;
+    let x = vec![
+        DVec3::ZERO,
+        DVec3::new(2.0 * R - u0, 0.0, 0.0),
+        DVec3::new(4.0 * R - u0 + gap, 0.0, 0.0),
+    ];
+    let p = Particles::new(x, vec![DVec3::ZERO; 3], vec![R; 3], 5900.0, 1.0).unwrap();
+    let params = pair_params(tolerance, Schedule::temperature(1673.0).unwrap());
+    let mut net =
+        NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params).unwrap();
+    let start_gap = -overlap_of(&net, 1, 2);
+    assert!(
+        start_gap > 0.0 && start_gap < 1e-3 * tolerance * 0.01 * u0,
+        "gap {start_gap:e}"
+    );
+    net.step().unwrap();
+    let u1 = overlap_of(&net, 1, 2);
+    for _ in 0..20 {
+        net.step().unwrap();
+    }
+    let u21 = overlap_of(&net, 1, 2);
+    println!("gap {start_gap:e} m; B-C overlap {u1:e} m after 1 step, {u21:e} m after 21");
+    assert!(u1 > 0.0, "B-C overlap {u1:e} m after the first step");
+    assert!(u21 > 10.0 * u1, "the neck did not grow: {u1:e} -> {u21:e} m");
+}

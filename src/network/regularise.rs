@@ -13,7 +13,10 @@
 //!   its driving force does not: the force jumps from 0 to `-F_s(0)` when the spheres touch.
 //!   A contact is admitted to a step only when its overlap at the step's start is above
 //!   `smallest_overlap * R*` ([`DEFAULT_SMALLEST_NECK`]); one that closes during a step (or
-//!   is below that overlap) joins at the first step that starts with it above.
+//!   is below that overlap) joins at the first step that starts with it above. A pair apart
+//!   by less than `1e-3` of what the error control resolves is brought into touch at a step's
+//!   start (both spheres moved by half the gap): a neck that grows from its touch as
+//!   `(t - t_touch)^(1/3)` is otherwise never closed by steps that shrink with the gap.
 //! - **Contacts that open** during a step carry the law's zero force at the end of the step
 //!   (their tangent is 0 there) and their state is reset after it; Newton's updates are
 //!   limited so that no overlap changes by more than a tenth of the smallest radius per
