@@ -727,6 +727,8 @@ fn a_contact_closing_in_a_packing_costs_tens_of_steps() {
     assert!(residual <= 1e-8, "balance {residual:e}");
     assert!(touch > 0 && u > 0.0);
     assert!(steps <= open_steps + 120, "{steps} steps against {open_steps}");
+}
+
 // --- Contacts that close by creep, and walls under a servo (the hot-pressing run's stalls) ---
 
 /// The overlap of particles `a` and `b` (negative: the gap).

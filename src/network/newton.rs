@@ -70,27 +70,12 @@ struct Balance {
     merit: f64,
     /// The step's drag `c_d/dt`, N/m.
     drag: f64,
-    /// A residual whose 2-norm is below this (N) is in balance ([`balance_target`]).
-    target: f64,
 }
 
 impl Balance {
     fn converged(&self, newton_tolerance: f64) -> bool {
         self.residual <= newton_tolerance.max(self.floor)
             && self.stress_error <= self.stress_tolerance.max(self.stress_floor)
-    }
-
-    /// The relative tolerance of the linear solve of the next Newton update: the solver's
-    /// `linear_tolerance`, loosened (to at most [`LOOSEST_LINEAR`]) where it would solve below
-    /// what the balance needs: a linear residual of half [`Balance::target`] is in balance, so
-    /// solving further than `target / (2 |G|)` only moves the iterate within the balance.
-    fn linear_tolerance(&self, linear_tolerance: f64) -> f64 {
-        let norm = self.merit.sqrt();
-        if norm > 0.0 {
-            linear_tolerance.max((0.5 * self.target / norm).min(LOOSEST_LINEAR))
-        } else {
-            linear_tolerance
-        }
     }
 }
 
@@ -108,11 +93,6 @@ fn force_scale(lin: &[Linear], wall_targets: &[f64]) -> f64 {
     .max(wall_targets.iter().fold(0.0, |m: f64, t| m.max(t.abs())))
     .max(f64::MIN_POSITIVE)
 }
-
-/// The loosest relative tolerance of a Newton update's linear solve (see
-/// [`Balance::linear_tolerance`]): a tenth still lowers `|G|^2` a hundredfold along a full
-/// update, far inside the line search's descent test.
-const LOOSEST_LINEAR: f64 = 0.1;
 
 /// The 2-norm (N, the box's border unknown in its own units) below which a residual is in
 /// balance: each particle's out-of-balance force below `newton_tolerance` times the force
@@ -657,7 +637,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 &mut op,
                 &g,
                 &mut dz,
-                balance.linear_tolerance(self.params.linear_tolerance),
+                self.params.linear_tolerance,
                 self.params.max_linear_iterations,
             );
             times[2] += clock.elapsed().as_secs_f64();
@@ -813,11 +793,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let merit = g.dot(g);
         times[1] += clock.elapsed().as_secs_f64();
         let stress_tolerance = 1e-9 * ctx.sigma.abs().max(1.0);
-        let target = balance_target(
-            self.params.newton_tolerance.max(floor),
-            force_scale,
-            box_b.map(|_| (stress_tolerance.max(stress_floor), set.ell, volume)),
-        );
         Balance {
             residual,
             stress_error,
@@ -826,7 +801,6 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             stress_floor,
             merit,
             drag,
-            target,
         }
     }
 
