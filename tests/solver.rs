@@ -684,6 +684,105 @@ fn a_run_without_the_books_follows_the_same_bits() {
     }
 }
 
+/// `run_steps` fuses each step's closing kick with the next step's opening kick and drift
+/// (without the books, at a fixed step): the 4913-sphere packing of the thread-count test
+/// (five blocks, rebuilds during the run), 60 steps of clipped Kelvin-Voigt under predicted
+/// and velocity Verlet and of the Kelvin-Voigt-to-sintering blend, on 1 and 2 threads, ends
+/// with every bit of positions, velocities, forces, time, contacts, builds and states as 60
+/// calls of `step`. Tolerance: none.
+#[cfg(feature = "parallel")]
+#[test]
+fn run_steps_fuses_the_kicks_and_keeps_the_bits() {
+    let (r, rho) = (1e-3, 2500.0);
+    let n = [17, 17, 17];
+    let spacing = 0.995 * 2.0 * r;
+    let x = simple_cubic(n, spacing, 0.01 * r, 11);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
+    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
+    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
+    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
+    let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
+    let dt = 5e-6;
+    let steps = 60;
+    fn both<L: ContactModel + Clone>(
+        law: L,
+        p: SolverParams,
+        particles: &Particles,
+        domain: Domain,
+        threads: usize,
+        steps: u64,
+    ) -> (Solver<L>, Solver<L>) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut fused =
+                Solver::new(law.clone(), particles.clone(), domain, Vec::new(), p.clone()).unwrap();
+            let mut stepped = Solver::new(law, particles.clone(), domain, Vec::new(), p).unwrap();
+            fused.run_steps(steps).unwrap();
+            for _ in 0..steps {
+                stepped.step().unwrap();
+            }
+            (fused, stepped)
+        })
+    }
+    let without = |integrator: Integrator| {
+        let mut p = params(integrator, dt, 0.1 * r);
+        p.energy_books = false;
+        p.energy_drift_limit = None;
+        p.temperature = Schedule::temperature(1673.0).unwrap();
+        p
+    };
+    let blend = Blend::new(
+        kv(1e4, Damping::Ratio(0.3)),
+        Sintering::new(SinteringParams {
+            time_scale: 1e12,
+            ..SinteringParams::default()
+        })
+        .unwrap(),
+        Ramp::Time {
+            start: 10.0 * dt,
+            duration: 20.0 * dt,
+        },
+    )
+    .unwrap();
+    for threads in [1, 2] {
+        for integrator in [Integrator::PredictedVerlet, Integrator::VelocityVerlet] {
+            let law = kv(1e4, Damping::Ratio(0.3));
+            let (fused, stepped) = both(law, without(integrator), &particles, domain, threads, steps);
+            let f = fingerprint(&stepped);
+            assert!(
+                f.builds >= 2 && f.contacts > 1000,
+                "{} builds, {} contacts",
+                f.builds,
+                f.contacts
+            );
+            assert!(
+                fingerprint(&fused) == f,
+                "Kelvin-Voigt, {integrator:?}, {threads} threads"
+            );
+        }
+        let (fused, stepped) = both(
+            blend,
+            without(Integrator::PredictedVerlet),
+            &particles,
+            domain,
+            threads,
+            steps,
+        );
+        assert!(
+            fingerprint(&fused) == fingerprint(&stepped),
+            "blend, {threads} threads"
+        );
+        assert!(
+            fused.states() == stepped.states(),
+            "blend states, {threads} threads"
+        );
+        assert!(fused.states().iter().filter(|s| s.active).count() > 1000);
+    }
+}
+
 /// The books cannot be switched off under a drift check or a box servo, which read them.
 #[test]
 fn the_books_are_refused_off_where_they_are_read() {

@@ -177,12 +177,10 @@ fn run(args: &Args) -> Result<Result<String, Failure>, Failure> {
         .with_context(|| format!("{path}: the packing cannot start a run"))
         .map_err(input)?;
     let start = Instant::now();
-    for _ in 0..args.steps {
-        if let Err(e) = solver.step() {
-            return Ok(Err(anyhow::Error::new(e)
-                .context(format!("the run failed after {} steps", solver.steps()))
-                .into()));
-        }
+    if let Err(e) = solver.run_steps(args.steps) {
+        return Ok(Err(anyhow::Error::new(e)
+            .context(format!("the run failed after {} steps", solver.steps()))
+            .into()));
     }
     let loop_s = start.elapsed().as_secs_f64();
     let kinetic = solver.energy().kinetic;

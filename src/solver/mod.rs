@@ -21,7 +21,8 @@
 //! ## Determinism
 //!
 //! With the `parallel` feature the pair loop runs on rayon, in blocks of a fixed number of
-//! particles ([`CHUNK`]). Each pair's force is computed by one thread from the same inputs
+//! particles ([`CHUNK`], four times that from 64 blocks on: a number fixed by the packing's
+//! size, never by the thread count). Each pair's force is computed by one thread from the same inputs
 //! whatever the thread count, and each particle's force is summed in one fixed order (the
 //! pairs ending on it, then its own, each in list order: the order of a serial scatter over
 //! the sorted list); the per-block statistics are reduced in block order. The result is
@@ -70,8 +71,8 @@ pub const BYTES_PER_PARTICLE: usize = 1024;
 /// left to fail in an allocation.
 pub const MAX_PARTICLES: usize = 20_000_000;
 
-/// Particles per work unit (block) of the force loop; fixed, so sums do not depend on the
-/// thread count. A pair whose second particle lies in a later block is evaluated in a first
+/// Particles per work unit (block) of the force loop, four times this from 64 blocks on;
+/// fixed by the number of particles, so sums do not depend on the thread count. A pair whose second particle lies in a later block is evaluated in a first
 /// pass and its force kept until the second; the others are added to both particles as they
 /// are evaluated.
 pub const CHUNK: usize = 1024;
@@ -1417,6 +1418,62 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// [`SolverError::Unstable`] when a contact blows up (the particles then hold the state of
     /// the failed step), [`SolverError::Neighbour`] if a rebuild is refused.
     pub fn step(&mut self) -> Result<(), SolverError> {
+        self.step_parts(false, false)
+    }
+
+    /// Advances the system by `steps` steps: the same bits as `steps` calls of
+    /// [`step`](Self::step).
+    ///
+    /// Where nothing reads the particles between two steps (no energy books, no energy-drift
+    /// check, no walls, no box control, a fixed step) each step's closing kick and the next
+    /// step's opening kick and drift are one pass over the particle arrays instead of two: a
+    /// packing too large for the caches then streams its velocities, forces and masses once
+    /// per step instead of twice. Otherwise this is the loop over [`step`](Self::step).
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use sinterdem::neighbour::Domain;
+    /// use sinterdem::solver::{Particles, Solver, SolverParams, TimeStep};
+    /// use sinterdem::{KelvinVoigt, KelvinVoigtParams};
+    /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
+    /// let x = vec![DVec3::new(-0.99e-3, 0.0, 0.0), DVec3::new(0.99e-3, 0.0, 0.0)];
+    /// let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![1e-3; 2], 3000.0)?;
+    /// let domain = Domain::open();
+    /// let mut params = SolverParams::default();
+    /// params.time_step = TimeStep::Fixed(1e-7);
+    /// params.energy_books = false;
+    /// params.energy_drift_limit = None;
+    /// let mut a = Solver::new(law, particles, domain, Vec::new(), params)?;
+    /// let mut b = a.clone();
+    /// a.run_steps(100)?;
+    /// for _ in 0..100 {
+    ///     b.step()?;
+    /// }
+    /// assert_eq!(a.particles().position, b.particles().position);
+    /// assert_eq!(a.particles().velocity, b.particles().velocity);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`step`](Self::step); the particles then hold the state of the failed step, as
+    /// there.
+    pub fn run_steps(&mut self, steps: u64) -> Result<(), SolverError> {
+        let fuse = !self.params.energy_books
+            && self.drift.is_none()
+            && self.walls.is_empty()
+            && self.params.box_control.is_none()
+            && matches!(self.params.time_step, TimeStep::Fixed(_));
+        for k in 0..steps {
+            self.step_parts(fuse && k > 0, fuse && k + 1 < steps)?;
+        }
+        Ok(())
+    }
+
+    /// One step. `opened`: the previous step's closing pass already made this step's opening
+    /// kick and drift. `fuse_next`: close with the next step's opening in the same pass. Both
+    /// only where nothing reads the particles between steps ([`run_steps`](Self::run_steps)):
+    /// without the books the opening's kick inputs are empty, so its terms are zero.
+    fn step_parts(&mut self, opened: bool, fuse_next: bool) -> Result<(), SolverError> {
         let dt = self.dt;
         let integrator = self.params.integrator;
         // The box's and walls' velocities the last evaluation's dashpots saw: the step now
@@ -1426,16 +1483,21 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let (before, after) = ledger::parts(integrator);
         let books = kick_inputs(before, &self.stats, &self.damping_force, &self.driving_force);
         let p = &mut self.particles;
-        let (excess_before, driving_before) = parallel::begin_step(
-            integrator,
-            dt,
-            &mut p.position,
-            &mut p.velocity,
-            &p.force,
-            &p.inv_mass,
-            &mut p.force_velocity,
-            &books,
-        );
+        let (excess_before, driving_before) = if opened {
+            debug_assert!(books.damping.is_none() && books.driving.is_none());
+            (0.0, 0.0)
+        } else {
+            parallel::begin_step(
+                integrator,
+                dt,
+                &mut p.position,
+                &mut p.velocity,
+                &p.force,
+                &p.inv_mass,
+                &mut p.force_velocity,
+                &books,
+            )
+        };
         let mut driving_before = driving_before - self.strain_rate * self.stats.driving_virial;
         let mut wall_power_before = 0.0;
         let mut excess_before =
@@ -1460,14 +1522,32 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         self.evaluate_forces(dt)?;
         let books = kick_inputs(after, &self.stats, &self.damping_force, &self.driving_force);
         let p = &mut self.particles;
-        let (excess_after, driving_after) = parallel::end_step(
-            integrator,
-            dt,
-            (&mut p.velocity, &p.force_velocity),
-            &p.force,
-            &p.inv_mass,
-            &books,
-        );
+        // The next step opens with this time step only if its time moves on (else it stops
+        // on the underflow below, from this step's closed state, as `step` would).
+        let (excess_after, driving_after) = if fuse_next && self.time + dt > self.time {
+            debug_assert!(
+                kick_inputs(before, &self.stats, &self.damping_force, &self.driving_force)
+                    .damping
+                    .is_none()
+            );
+            parallel::end_and_begin_step(
+                integrator,
+                dt,
+                (&mut p.position, &mut p.velocity, &mut p.force_velocity),
+                &p.force,
+                &p.inv_mass,
+                &books,
+            )
+        } else {
+            parallel::end_step(
+                integrator,
+                dt,
+                (&mut p.velocity, &p.force_velocity),
+                &p.force,
+                &p.inv_mass,
+                &books,
+            )
+        };
         let wall_power_after: f64 = self.walls.iter().map(|w| -w.force.dot(w.velocity())).sum::<f64>()
             - self.strain_rate * self.stats.virial;
         let driving_after = driving_after
