@@ -815,7 +815,7 @@ mod tests {
             _: &mut (),
             _: &mut super::super::ContactStats,
         ) -> Result<Option<TotalForce>, (crate::geometry::Kinematics, crate::stability::Symptom)> {
-            if (a + b) % 5 == 0 {
+            if (a + b).is_multiple_of(5) {
                 return Ok(None);
             }
             let (x, y) = ((*a as f64 * 0.37).sin(), (b as f64 * 0.11).cos());
