@@ -68,6 +68,7 @@ pub use cells::CellList;
 pub use domain::{Domain, Image};
 pub use pairs::{Pair, PairList, carry_over};
 pub use verlet::VerletList;
+pub(crate) use verlet::moved_beyond;
 
 use crate::error::{ParameterError, non_negative};
 use glam::DVec3;

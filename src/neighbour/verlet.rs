@@ -289,13 +289,19 @@ impl<S: NeighbourSearch> VerletList<S> {
         h: f64,
         carried: impl Fn(DVec3) -> DVec3,
     ) -> bool {
-        let trigger = h * h;
-        positions.zip(&self.reference).any(|(x, &x0)| {
-            (x - carried(x0))
-                .length_squared()
-                .partial_cmp(&trigger)
-                .is_none_or(|o| o.is_gt())
-        })
+        positions
+            .zip(&self.reference)
+            .any(|(x, &x0)| moved_beyond(x - carried(x0), h))
+    }
+
+    /// Where [`needs_rebuild`](Self::needs_rebuild) for `n` positions in `domain` is the plain
+    /// test of each particle's displacement from its [`reference_positions`](Self::reference_positions)
+    /// against one distance: that distance (m, half the skin). `None` before the first build,
+    /// for another number of particles and for a domain other than the build's (then the
+    /// reference is carried by the rescale): ask `needs_rebuild`. For a caller that checks
+    /// the displacements in a pass over the positions it makes anyway ([`moved_beyond`]).
+    pub(crate) fn rebuild_distance(&self, domain: &Domain, n: usize) -> Option<f64> {
+        (self.domain.as_ref() == Some(domain) && n == self.reference.len()).then(|| 0.5 * self.search.skin())
     }
 
     /// Rebuilds the list now and records `positions` as the reference of the displacement
@@ -394,4 +400,11 @@ fn rescale(old: &Domain, new: &Domain) -> Option<DVec3> {
         }
     }
     Some(lambda)
+}
+
+/// The displacement test of [`VerletList::needs_rebuild`]: whether a particle moved by `d` (m)
+/// from its reference is past `h` (m), or its displacement is not finite.
+#[inline]
+pub(crate) fn moved_beyond(d: DVec3, h: f64) -> bool {
+    d.length_squared().partial_cmp(&(h * h)).is_none_or(|o| o.is_gt())
 }

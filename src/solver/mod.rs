@@ -1418,7 +1418,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// [`SolverError::Unstable`] when a contact blows up (the particles then hold the state of
     /// the failed step), [`SolverError::Neighbour`] if a rebuild is refused.
     pub fn step(&mut self) -> Result<(), SolverError> {
-        self.step_parts(false, false)
+        self.step_parts(false, false, None).map(|_| ())
     }
 
     /// Advances the system by `steps` steps: the same bits as `steps` calls of
@@ -1463,17 +1463,26 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             && self.walls.is_empty()
             && self.params.box_control.is_none()
             && matches!(self.params.time_step, TimeStep::Fixed(_));
+        let mut moved = None;
         for k in 0..steps {
-            self.step_parts(fuse && k > 0, fuse && k + 1 < steps)?;
+            moved = self.step_parts(fuse && k > 0, fuse && k + 1 < steps, moved)?;
         }
         Ok(())
     }
 
     /// One step. `opened`: the previous step's closing pass already made this step's opening
-    /// kick and drift. `fuse_next`: close with the next step's opening in the same pass. Both
-    /// only where nothing reads the particles between steps ([`run_steps`](Self::run_steps)):
-    /// without the books the opening's kick inputs are empty, so its terms are zero.
-    fn step_parts(&mut self, opened: bool, fuse_next: bool) -> Result<(), SolverError> {
+    /// kick and drift, and found whether a particle `moved` beyond the neighbour list's
+    /// rebuild distance (`None`: not checked). `fuse_next`: close with the next step's opening
+    /// in the same pass, which then checks the displacements for it; returns what it found.
+    /// Both only where nothing reads the particles between steps
+    /// ([`run_steps`](Self::run_steps)): without the books the opening's kick inputs are
+    /// empty, so its terms are zero.
+    fn step_parts(
+        &mut self,
+        opened: bool,
+        fuse_next: bool,
+        moved: Option<bool>,
+    ) -> Result<Option<bool>, SolverError> {
         let dt = self.dt;
         let integrator = self.params.integrator;
         // The box's and walls' velocities the last evaluation's dashpots saw: the step now
@@ -1515,7 +1524,7 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             excess_before -= d.dot(w.velocity() - seen);
         }
         self.time += dt;
-        if self.list.needs_rebuild(&self.domain, &self.particles.position) {
+        if moved.unwrap_or_else(|| self.list.needs_rebuild(&self.domain, &self.particles.position)) {
             self.rebuild()?;
         }
         let dissipation_before = self.stats.dissipation;
@@ -1524,20 +1533,27 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
         let p = &mut self.particles;
         // The next step opens with this time step only if its time moves on (else it stops
         // on the underflow below, from this step's closed state, as `step` would).
+        let mut moved_next = None;
         let (excess_after, driving_after) = if fuse_next && self.time + dt > self.time {
             debug_assert!(
                 kick_inputs(before, &self.stats, &self.damping_force, &self.driving_force)
                     .damping
                     .is_none()
             );
-            parallel::end_and_begin_step(
+            let check = self
+                .list
+                .rebuild_distance(&self.domain, p.position.len())
+                .map(|h| (self.list.reference_positions(), h));
+            let (terms, moved) = parallel::end_and_begin_step(
                 integrator,
                 dt,
                 (&mut p.position, &mut p.velocity, &mut p.force_velocity),
-                &p.force,
-                &p.inv_mass,
+                (&p.force, &p.inv_mass),
                 &books,
-            )
+                check,
+            );
+            moved_next = moved;
+            terms
         } else {
             parallel::end_step(
                 integrator,
@@ -1569,7 +1585,8 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
             + self.stats.dissipated_work;
         self.steps += 1;
         self.check_drift(dt)?;
-        self.update_time_step()
+        self.update_time_step()?;
+        Ok(moved_next)
     }
 }
 

@@ -133,17 +133,20 @@ pub(crate) fn end_step(
 
 /// [`end_step`] of one step, then [`Integrator::begin_step`] of the next with the same step
 /// `dt`, chunk by chunk: one pass over the arrays for the two, each chunk still in cache for
-/// the second. Returns the closing step's terms, as [`end_step`]; the opening's are not
-/// taken, so the caller must have none (no books).
+/// the second. Returns the closing step's terms, as [`end_step`] (the opening's are not
+/// taken, so the caller must have none: no books), and, given the neighbour list's reference
+/// positions and rebuild distance ([`VerletList::rebuild_distance`](crate::neighbour::VerletList)),
+/// whether some particle moved beyond it in the drift.
 pub(crate) fn end_and_begin_step(
     integrator: Integrator,
     dt: f64,
     (x, v, v_force): (&mut [DVec3], &mut [DVec3], &mut [DVec3]),
-    f: &[DVec3],
-    inv_mass: &[f64],
+    (f, inv_mass): (&[DVec3], &[f64]),
     books: &KickInputs<'_>,
-) -> (f64, f64) {
-    let terms: Vec<(f64, f64)> = chunks_mut(x)
+    check: Option<(&[DVec3], f64)>,
+) -> ((f64, f64), Option<bool>) {
+    let (reference, h) = check.unwrap_or((&[], 0.0));
+    let passes: Vec<((f64, f64), bool)> = chunks_mut(x)
         .zip(chunks_mut(v))
         .zip(chunks_mut(v_force))
         .zip(chunks(f))
@@ -152,12 +155,18 @@ pub(crate) fn end_and_begin_step(
         .map(|(c, ((((x, v), vf), f), m))| {
             integrator.end_step(dt, v, f, m);
             let r = c * PARTICLE_CHUNK..c * PARTICLE_CHUNK + v.len();
-            let terms = books.terms(dt, r, (vf, v, f, m));
+            let terms = books.terms(dt, r.clone(), (vf, v, f, m));
             integrator.begin_step(dt, x, v, f, m, vf);
-            terms
+            let moved = check.is_some()
+                && x.iter()
+                    .zip(&reference[r])
+                    .any(|(&x, &x0)| crate::neighbour::moved_beyond(x - x0, h));
+            (terms, moved)
         })
         .collect();
-    sum_in_order(&terms)
+    let terms: Vec<(f64, f64)> = passes.iter().map(|p| p.0).collect();
+    let moved = passes.iter().any(|p| p.1);
+    (sum_in_order(&terms), check.map(|_| moved))
 }
 
 /// What a contact puts into the per-particle sums, as the force pass keeps it for a pair
