@@ -3,7 +3,9 @@
 # size, RUNS rounds alternating `sinterdem packing` (1 and 2 threads) and LAMMPS (1 and 2
 # ranks) on the same packing, then one line per code, size and thread/rank count with the
 # median particle-steps per second, the end state (kinetic energy, mean contacts) and the
-# peak resident set (/usr/bin/time, of the first round).
+# peak resident set (/usr/bin/time, of the first round). Each run's line also gives its
+# involuntary context switches (`ivcs`): a two-thread run that another process preempted
+# waits at every pass for its other thread, so a run with many of them was disturbed.
 #
 # usage: SINTERDEM_PEERS=DIR bash benches/packing_vs_lammps.sh SINTERDEM_BIN RUNS SIZE...
 #   SINTERDEM_BIN may list several binaries separated by commas (say a copy of the binary
@@ -40,14 +42,14 @@ for size in "$@"; do
     for t in 1 2; do
       IFS=, read -r -a bins <<<"$bin"
       for b in "${bins[@]}"; do
-        /usr/bin/time -o "$work/rss" -f %M "$b" packing --data "$work/$tag.data" --steps "$steps" --threads "$t" \
+        /usr/bin/time -o "$work/rss" -f '%M ivcs=%c' "$b" packing --data "$work/$tag.data" --steps "$steps" --threads "$t" \
           "${rep[@]}" >"$work/line"
         line=$(cat "$work/line")
         [ "${#bins[@]}" -gt 1 ] && line="sinterdem@$(basename "$b")${line#sinterdem}"
         echo "$line maxrss_kB=$(cat "$work/rss")"
       done
       mpi=(); [ "$t" -gt 1 ] && mpi=(mpirun -np "$t" --bind-to "${SINTERDEM_BIND:-core}")
-      (cd "$work" && /usr/bin/time -o "$work/rss" -f %M "${mpi[@]}" lmp -in "$deck" -var data "$tag.data" \
+      (cd "$work" && /usr/bin/time -o "$work/rss" -f '%M ivcs=%c' "${mpi[@]}" lmp -in "$deck" -var data "$tag.data" \
         -var nsteps "$steps" -log log.lammps -screen none)
       lammps_line "$work/log.lammps" "$steps" "$t" "$(cat "$work/rss")"
     done
@@ -56,13 +58,15 @@ done | tee "$work/all"
 echo "# medians"
 python3 - "$work/all" <<'PY'
 import sys, statistics, collections, re
-d = collections.defaultdict(list); last = {}
+d = collections.defaultdict(list); last = {}; ivcs = collections.defaultdict(list)
 for l in open(sys.argv[1]):
     f = dict(kv.split('=', 1) for kv in l.split()[1:])
     key = (l.split()[0], int(f['N']), f['threads'])
     d[key].append(float(f['particle_steps_per_s'])); last.setdefault(key, f)
+    ivcs[key].append(int(f.get('ivcs', 0)))
 for key in sorted(d, key=lambda k: (k[1], k[2], k[0])):
     f = last[key]
     print(f"{key[0]} N={key[1]} threads/ranks={key[2]} median_particle_steps_per_s={statistics.median(d[key]):.4e} "
-          f"runs={len(d[key])} ke_end={f['ke_end']} z={f['contacts_per_particle_end']} maxrss_kB={f['maxrss_kB']}")
+          f"runs={len(d[key])} ke_end={f['ke_end']} z={f['contacts_per_particle_end']} maxrss_kB={f['maxrss_kB']} "
+          f"ivcs_median={statistics.median(ivcs[key]):.0f}")
 PY
