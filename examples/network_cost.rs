@@ -8,7 +8,11 @@
 //! neck of about `0.1 R` at the contacts of the packing). Illustrative sintering material
 //! at 1673 K, a stress-free periodic box at 0 Pa.
 //!
-//! `cargo run --release --example network_cost -- [--steps K] fcc:1000 fcc:10000 data:/tmp/packing_10k.data`
+//! `cargo run --release --example network_cost -- [--steps K] [--first-update] fcc:1000 fcc:10000 data:/tmp/packing_10k.data`
+//!
+//! With `--first-update`, after the `K` steps (`--steps 0`: none) the first Newton update of
+//! the next step is assembled and solved by the PCG alone, and its CG iterations, wall and CPU
+//! time are printed: a per-update figure for packings whose steps take too long to finish.
 //!
 //! Each line also prints a fingerprint (a hash of the final positions and pair forces) so
 //! that a refactor can be checked to leave the results unchanged bit for bit. The peak
@@ -45,10 +49,15 @@ fn fingerprint(net: &NetworkSolver<Sintering>) -> u64 {
 fn main() {
     let law = Sintering::new(SinteringParams::default()).unwrap();
     let mut steps = 20usize;
+    let mut first_update = false;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         if arg == "--steps" {
             steps = args.next().and_then(|s| s.parse().ok()).expect("--steps K");
+            continue;
+        }
+        if arg == "--first-update" {
+            first_update = true;
             continue;
         }
         let (label, (p, domain)) = if let Some(path) = arg.strip_prefix("data:") {
@@ -82,6 +91,25 @@ fn main() {
         }
         let total = start.elapsed().as_secs_f64();
         let cpu = cpu_seconds() - cpu0;
+        if first_update {
+            let rss = peak_rss() as f64 / n as f64;
+            let (cpu0, wall0) = (cpu_seconds(), std::time::Instant::now());
+            let system = net.linear_system(net.dt()).unwrap();
+            let wall = wall0.elapsed().as_secs_f64();
+            println!(
+                "{label}: {n} spheres: the first Newton update of a step of {:.3e} s after {steps} steps: \
+                 {} unknowns, {} CG iterations in {:.3} s wall (assembly and solve) of {wall:.3} s wall, {:.2} s CPU, with the matrix's triplets; \
+                 peak RSS before it {rss:.0} bytes per sphere",
+                net.dt(),
+                system.dimension,
+                system.pcg_iterations,
+                system.pcg_seconds,
+                cpu_seconds() - cpu0,
+            );
+        }
+        if steps == 0 {
+            continue;
+        }
         let med = |f: &dyn Fn(&(f64, StepReport)) -> f64| {
             let mut v: Vec<f64> = rows.iter().map(f).collect();
             v.sort_by(f64::total_cmp);
@@ -97,7 +125,7 @@ fn main() {
         println!(
             "{label}: {n} spheres, {} contacts per sphere: {step:.4} s per step (median), {:.0} ns per sphere-step; \
              contacts {:.0}, assembly {:.0}, solve {:.0}, other {:.0} ns per sphere-step; Newton {} CG {} per step; \
-             rejected {}; setup {setup:.2} s; {steps} steps in {total:.2} s wall, {cpu:.2} s CPU ({:.0} ns CPU per sphere-step) to t = {:.4e} s; peak RSS {:.0} bytes per sphere \
+             rejected {}; Newton {} CG {} in all; setup {setup:.2} s; {steps} steps in {total:.2} s wall, {cpu:.2} s CPU ({:.0} ns CPU per sphere-step) to t = {:.4e} s; peak RSS {:.0} bytes per sphere \
              (process so far); fingerprint {:016x}",
             net.coordination(),
             per(step),
@@ -108,6 +136,8 @@ fn main() {
             med(&|r| f64::from(r.1.newton_iterations)),
             med(&|r| r.1.linear_iterations as f64),
             rows.iter().map(|r| r.1.rejected).sum::<u32>(),
+            rows.iter().map(|r| r.1.newton_iterations).sum::<u32>(),
+            rows.iter().map(|r| r.1.linear_iterations).sum::<u64>(),
             per(cpu / steps as f64),
             net.time(),
             peak_rss() as f64 / n as f64,

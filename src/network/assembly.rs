@@ -427,13 +427,36 @@ struct Row {
     box_gradient: f64,
 }
 
+/// One contact's part of a product: `s n` and `s = k_c g_c . x` (32 bytes, so that the
+/// particle pass's gather reads one cache line per contact).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+struct Flux {
+    sn: DVec3,
+    s: f64,
+}
+
+/// The bit of an incidence in [`Operator`]'s `signed` that marks a gradient `-n_c`.
+const SIGN: u32 = 1 << 31;
+
+/// `v` with its sign flipped where `flip` is the `f64` sign bit (exact: a negation).
+#[inline]
+fn flip_sign(v: DVec3, flip: u64) -> DVec3 {
+    DVec3::new(
+        f64::from_bits(v.x.to_bits() ^ flip),
+        f64::from_bits(v.y.to_bits() ^ flip),
+        f64::from_bits(v.z.to_bits() ^ flip),
+    )
+}
+
 /// The operator and its block-Jacobi preconditioner at the current linearisation.
 ///
-/// A product `A x` is one pass over the contacts (`s_c = k_c g_c . x`, with the box's sum
-/// `sum_c s_c b_c` taken in the same pass, chunk by chunk) and one over the particles (their
-/// incident contacts' `s_c` times the signed normal, stored per incidence so that the pass
-/// reads memory in order). The sums are the ones of [`par::sum`], chunk partials in order, so
-/// the products are the same bits as the plain loops'.
+/// A product `A x` is one pass over the contacts (`s_c = k_c g_c . x` and the vector
+/// `s_c n_c`, with the box's sum `sum_c s_c b_c` taken in the same pass, chunk by chunk) and
+/// one over the particles (their incident contacts' `s_c n_c`, added or, at a pair's second
+/// end and on a wall, subtracted: the sign is a bit of the incidence). The sums are the ones
+/// of [`par::sum`], chunk partials in order, so the products are the same bits as the plain
+/// loops' (`s (-n) = -(s n)` exactly).
 pub(crate) struct Operator<'a> {
     pub set: &'a ContactSet,
     pub drag: f64,
@@ -444,11 +467,11 @@ pub(crate) struct Operator<'a> {
     /// Inverse border diagonal.
     pub inv_border: Vec<f64>,
     rows: Vec<Row>,
-    /// Per incidence (parallel to `set.incident`): the particle part of the contact's
-    /// gradient at that end.
-    signed_normals: Vec<DVec3>,
-    /// Scratch: `k_c g_c . x` per contact.
-    scratch: Vec<f64>,
+    /// Per incidence (parallel to `set.incident`): the contact's index, its top bit set where
+    /// the particle part of the contact's gradient is `-n_c` ([`SIGN`]).
+    signed: Vec<u32>,
+    /// Scratch: per contact `s_c n_c` and `s_c = k_c g_c . x`.
+    scratch: Vec<Flux>,
     /// Scratch: the box's partial sums per chunk of contacts.
     partials: Vec<f64>,
     /// Scratch: the partial sums of `x . A x` per chunk of particles.
@@ -504,11 +527,16 @@ impl<'a> Operator<'a> {
                 };
             }
         });
-        let mut signed_normals = vec![DVec3::ZERO; set.incident.len()];
-        par::for_each_chunk(&mut signed_normals, |start, chunk| {
+        debug_assert!(lin.len() < SIGN as usize);
+        let mut signed = vec![0u32; set.incident.len()];
+        par::for_each_chunk(&mut signed, |start, chunk| {
             for (k, g) in chunk.iter_mut().enumerate() {
                 let (c, end) = set.incident[start + k];
-                *g = set.contacts[c as usize].particle_gradient(&lin[c as usize], end);
+                let negative = !matches!(
+                    (set.contacts[c as usize].partner, end),
+                    (Partner::Particle { .. }, 0)
+                );
+                *g = c | if negative { SIGN } else { 0 };
             }
         });
         Self {
@@ -518,8 +546,8 @@ impl<'a> Operator<'a> {
             inv_blocks,
             inv_border,
             rows,
-            signed_normals,
-            scratch: vec![0.0; lin.len()],
+            signed,
+            scratch: vec![Flux::default(); lin.len()],
             partials: vec![0.0; lin.len().div_ceil(par::CHUNK)],
             dots: Vec::new(),
         }
@@ -546,13 +574,17 @@ impl<'a> Operator<'a> {
                     };
                     -r.normal.dot(zi) + w
                 };
-                *s = r.tangent * gz;
-                box_sum += *s * r.box_gradient;
+                let sc = r.tangent * gz;
+                *s = Flux {
+                    sn: r.normal * sc,
+                    s: sc,
+                };
+                box_sum += sc * r.box_gradient;
             }
             *partial = box_sum;
         });
         let scratch = &self.scratch;
-        let normals = &self.signed_normals;
+        let signed = &self.signed;
         let drag = self.drag;
         self.dots.resize(x.p.len().div_ceil(par::CHUNK), 0.0);
         par::for_each_chunk_with(&mut y.p, &mut self.dots, |start, chunk, dot| {
@@ -561,7 +593,8 @@ impl<'a> Operator<'a> {
                 let i = start + k;
                 let mut v = drag * x.p[i];
                 for q in set.offsets[i] as usize..set.offsets[i + 1] as usize {
-                    v += scratch[set.incident[q].0 as usize] * normals[q];
+                    let e = signed[q];
+                    v += flip_sign(scratch[(e & !SIGN) as usize].sn, u64::from(e >> 31) << 63);
                 }
                 *yi = v;
                 d += x.p[i].dot(v);
@@ -572,7 +605,7 @@ impl<'a> Operator<'a> {
             let s = if Some(w) == box_b {
                 par::total(&self.partials)
             } else {
-                contacts.iter().map(|&c| scratch[c as usize]).sum()
+                contacts.iter().map(|&c| scratch[c as usize].s).sum()
             };
             y.b[w] = s + self.border_drag[w] * x.b[w];
         }
