@@ -24,6 +24,26 @@ pub(crate) struct Solved {
     pub relative_residual: f64,
 }
 
+/// When a solve stops: at `|r| <= relative |b|`, or, once it has taken `after` iterations, at
+/// `|r| <= loose |b|` (`loose >= relative`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Stop {
+    pub relative: f64,
+    pub loose: f64,
+    pub after: u32,
+}
+
+impl Stop {
+    /// At `relative` alone.
+    pub fn at(relative: f64) -> Self {
+        Self {
+            relative,
+            loose: relative,
+            after: 0,
+        }
+    }
+}
+
 /// The work vectors of a solve, kept between solves so that their memory is reused.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Workspace {
@@ -48,15 +68,33 @@ pub(crate) fn pcg(
     tolerance: f64,
     max_iterations: u32,
 ) -> Solved {
-    pcg_in(op, b, x, tolerance, max_iterations, &mut Workspace::default())
+    pcg_in(
+        op,
+        b,
+        x,
+        Stop::at(tolerance),
+        max_iterations,
+        &mut Workspace::default(),
+    )
 }
 
-/// [`pcg`] with the work vectors of `work`.
+/// [`pcg`] to the test `stop`.
+pub(crate) fn pcg_stop(
+    op: &mut Operator<'_>,
+    b: &Vector,
+    x: &mut Vector,
+    stop: Stop,
+    max_iterations: u32,
+) -> Solved {
+    pcg_in(op, b, x, stop, max_iterations, &mut Workspace::default())
+}
+
+/// [`pcg_stop`] with the work vectors of `work`.
 pub(crate) fn pcg_in(
     op: &mut Operator<'_>,
     b: &Vector,
     x: &mut Vector,
-    tolerance: f64,
+    stop: Stop,
     max_iterations: u32,
     work: &mut Workspace,
 ) -> Solved {
@@ -77,12 +115,13 @@ pub(crate) fn pcg_in(
     p.clone_from(z);
     fit(ap, n, m);
     let mut rz = r.dot(z);
-    let target = tolerance * tolerance * bb;
+    let target = stop.relative * stop.relative * bb;
+    let loose = stop.loose * stop.loose * bb;
     let mut rr = bb;
     let mut it = 0;
     let chunks = n.div_ceil(par::CHUNK);
     let mut sums = vec![[0.0f64; 2]; chunks];
-    while it < max_iterations && rr > target {
+    while it < max_iterations && rr > target && !(it >= stop.after && rr <= loose) {
         let pap = op.apply(p, ap);
         if pap.is_nan() || pap <= 0.0 {
             break;

@@ -225,6 +225,20 @@ fn touching_mean_tangent(lin: &[Linear]) -> f64 {
     if c > 0.0 { s / c } else { 0.0 }
 }
 
+/// How many CG iterations a Newton update's solve takes at `linear_tolerance` before it may
+/// stop at the looser test of [`NetworkSolver::update_stop`].
+const LOOSE_AFTER: u32 = 50;
+
+/// The fraction of the balance's target that a looser solve leaves in its residual.
+const LOOSE_MARGIN: f64 = 0.1;
+
+/// The loosest relative tolerance of a Newton update's solve.
+const LOOSE_CAP: f64 = 1e-2;
+
+/// How many times the last Newton update must have lowered `|G|` for the next solve to stop
+/// at the looser test.
+const LOOSE_GUARD: f64 = 10.0;
+
 /// Why a step's balance was not found.
 pub(super) type Failure = (&'static str, u32, u64);
 
@@ -586,6 +600,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let (mut trial_lin, mut trial_g, mut trial_z) = (Vec::new(), Vector::default(), Vector::default());
         let (mut newton, mut linear_its, mut crossings) = (0u32, 0u64, 0u32);
         let mut times = [0.0; 3];
+        // `|G|^2` where the last update was solved (see `update_stop`).
+        let mut last_merit = None;
         // The start: the predictor `z`, or no motion if that is nearer the balance (after a
         // step across a jump the last velocities carry the jump and predict it again).
         let mut balance = self.balance_at(&ctx, &z, drag, &mut lin, &mut g, &mut times);
@@ -633,13 +649,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let mut op = Operator::new(&set, &lin, drag, 0.0);
             times[1] += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
-            let solved = linear::pcg(
-                &mut op,
-                &g,
-                &mut dz,
-                self.params.linear_tolerance,
-                self.params.max_linear_iterations,
-            );
+            let stop = self.update_stop(&ctx, &balance, &z, &lin, last_merit);
+            last_merit = Some(balance.merit);
+            let solved = linear::pcg_stop(&mut op, &g, &mut dz, stop, self.params.max_linear_iterations);
             times[2] += clock.elapsed().as_secs_f64();
             linear_its += u64::from(solved.iterations);
             // Limit the update: no overlap moves by more than a tenth of the smallest radius.
@@ -717,6 +729,50 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 alpha *= 0.5;
             }
         }
+    }
+
+    /// When the linear solve of a Newton update at `z` (its `balance`, `lin`) stops: at the
+    /// solver's `linear_tolerance`; a solve still running after [`LOOSE_AFTER`] iterations
+    /// also stops once its residual is [`LOOSE_MARGIN`] of what the balance needs
+    /// ([`balance_target`]; at most [`LOOSE_CAP`] relative), if the last update (`|G|^2` was
+    /// `last_merit` where it was solved) lowered `|G|` at least [`LOOSE_GUARD`]-fold: then
+    /// Newton is in its fast convergence and the linear model's residual is the next
+    /// iterate's, so the update lands in balance with a tenth to spare and solving further
+    /// only moves it within the balance. On the pressed random packing of 10 000 spheres
+    /// the last update of a solve took 200 to 5000 CG iterations to reach `linear_tolerance`
+    /// from a residual 2 to 1000 times above the balance (`docs/performance.md`, *Where the
+    /// CG iterations go*); a solve of a few spheres converges before [`LOOSE_AFTER`] and is
+    /// not changed.
+    fn update_stop(
+        &self,
+        ctx: &BalanceContext<'_, L, W>,
+        balance: &Balance,
+        z: &Vector,
+        lin: &[Linear],
+        last_merit: Option<f64>,
+    ) -> linear::Stop {
+        let mut stop = linear::Stop::at(self.params.linear_tolerance);
+        let norm = balance.merit.sqrt();
+        if !(norm > 0.0 && last_merit.is_some_and(|m| balance.merit * LOOSE_GUARD * LOOSE_GUARD <= m)) {
+            return stop;
+        }
+        let set = ctx.set;
+        let strain = set.box_border.map_or(0.0, |b| z.b[b] / set.ell);
+        let volume = ctx.volume0 * (1.0 + strain).powi(3);
+        let target = balance_target(
+            self.params.newton_tolerance.max(balance.floor),
+            force_scale(lin, ctx.wall_targets),
+            set.box_border.map(|_| {
+                (
+                    balance.stress_tolerance.max(balance.stress_floor),
+                    set.ell,
+                    volume,
+                )
+            }),
+        );
+        stop.loose = stop.relative.max((LOOSE_MARGIN * target / norm).min(LOOSE_CAP));
+        stop.after = LOOSE_AFTER;
+        stop
     }
 
     /// The fraction of the way from `z` to `trial` just past the first touch of a contact of
