@@ -101,6 +101,18 @@ impl Vector {
         }
     }
 
+    /// `self *= a`.
+    pub fn scale(&mut self, a: f64) {
+        par::for_each_chunk(&mut self.p, |_, s| {
+            for v in s {
+                *v *= a;
+            }
+        });
+        for v in &mut self.b {
+            *v *= a;
+        }
+    }
+
     /// `self = x + a self`.
     pub fn xpay(&mut self, x: &Self, a: f64) {
         par::for_each_chunk(&mut self.p, |start, s| {

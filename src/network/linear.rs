@@ -25,21 +25,26 @@ pub(crate) struct Solved {
 }
 
 /// When a solve stops: at `|r| <= relative |b|`, or, once it has taken `after` iterations, at
-/// `|r| <= loose |b|` (`loose >= relative`).
+/// `|r| <= loose |b|` (`loose >= relative`); and where it starts: with `warm`, from the
+/// multiple of the `x` it is given that is nearest the solution in the `A`-norm
+/// (`x (x . b) / (x . A x)`, one product more), else (or if that multiple is not positive)
+/// from 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Stop {
     pub relative: f64,
     pub loose: f64,
     pub after: u32,
+    pub warm: bool,
 }
 
 impl Stop {
-    /// At `relative` alone.
+    /// At `relative` alone, from 0.
     pub fn at(relative: f64) -> Self {
         Self {
             relative,
             loose: relative,
             after: 0,
+            warm: false,
         }
     }
 }
@@ -60,7 +65,8 @@ fn fit(v: &mut Vector, n: usize, m: usize) {
     v.b.resize(m, 0.0);
 }
 
-/// Solves `A x = b` from `x = 0` to `|r| <= tolerance |b|` or `max_iterations`.
+/// Solves `A x = b` from `x = 0` to `|r| <= tolerance |b|` or `max_iterations` (`|r|` the
+/// residual of the recurrence).
 pub(crate) fn pcg(
     op: &mut Operator<'_>,
     b: &Vector,
@@ -100,9 +106,13 @@ pub(crate) fn pcg_in(
 ) -> Solved {
     let n = b.p.len();
     let m = b.b.len();
-    fit(x, n, m);
+    let warm = stop.warm && x.p.len() == n && x.b.len() == m;
+    if !warm {
+        fit(x, n, m);
+    }
     let bb = b.dot(b);
     if bb == 0.0 {
+        fit(x, n, m);
         return Solved {
             iterations: 0,
             relative_residual: 0.0,
@@ -110,6 +120,19 @@ pub(crate) fn pcg_in(
     }
     let Workspace { r, z, p, ap } = work;
     r.clone_from(b);
+    if warm {
+        // x := a x with a = (x . b) / (x . A x); r = b - a A x.
+        fit(ap, n, m);
+        let xax = op.apply(x, ap);
+        let xb = x.dot(b);
+        if xax > 0.0 && xb > 0.0 {
+            let a = xb / xax;
+            x.scale(a);
+            r.axpy(-a, ap);
+        } else {
+            fit(x, n, m);
+        }
+    }
     fit(z, n, m);
     op.precondition(r, z);
     p.clone_from(z);
@@ -117,7 +140,7 @@ pub(crate) fn pcg_in(
     let mut rz = r.dot(z);
     let target = stop.relative * stop.relative * bb;
     let loose = stop.loose * stop.loose * bb;
-    let mut rr = bb;
+    let mut rr = if warm { r.dot(r) } else { bb };
     let mut it = 0;
     let chunks = n.div_ceil(par::CHUNK);
     let mut sums = vec![[0.0f64; 2]; chunks];

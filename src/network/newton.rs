@@ -239,6 +239,18 @@ const LOOSE_CAP: f64 = 1e-2;
 /// at the looser test.
 const LOOSE_GUARD: f64 = 10.0;
 
+/// Whether a Newton update's solve starts from the last update's solution (scaled to the
+/// multiple nearest the new solution, [`linear::Stop`]) rather than from 0: where the last
+/// solve took at least [`LOOSE_AFTER`] iterations (`last_iterations`). The next update's
+/// right-hand side is mostly what the last solve left, in the directions block Jacobi
+/// resolves slowest, and the last solution holds some of them: on the pressed random packing
+/// of 10 000 spheres the start leaves 5 % to 99 % of the right-hand side and the first 5 steps
+/// take 15 % fewer CG iterations (`docs/performance.md`). A solve of a few spheres converges
+/// before [`LOOSE_AFTER`] and keeps its start from 0, and its bits.
+fn warm_start(last_iterations: Option<u32>) -> bool {
+    last_iterations.is_some_and(|it| it >= LOOSE_AFTER)
+}
+
 /// Why a step's balance was not found.
 pub(super) type Failure = (&'static str, u32, u64);
 
@@ -602,6 +614,8 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
         let mut times = [0.0; 3];
         // `|G|^2` where the last update was solved (see `update_stop`).
         let mut last_merit = None;
+        // The CG iterations of the last update's solve (see `warm_start`).
+        let mut last_iterations = None;
         // The start: the predictor `z`, or no motion if that is nearer the balance (after a
         // step across a jump the last velocities carry the jump and predict it again).
         let mut balance = self.balance_at(&ctx, &z, drag, &mut lin, &mut g, &mut times);
@@ -649,9 +663,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
             let mut op = Operator::new(&set, &lin, drag, 0.0);
             times[1] += clock.elapsed().as_secs_f64();
             let clock = Instant::now();
-            let stop = self.update_stop(&ctx, &balance, &z, &lin, last_merit);
+            let mut stop = self.update_stop(&ctx, &balance, &z, &lin, last_merit);
+            stop.warm = warm_start(last_iterations);
             last_merit = Some(balance.merit);
             let solved = linear::pcg_stop(&mut op, &g, &mut dz, stop, self.params.max_linear_iterations);
+            last_iterations = Some(solved.iterations);
             times[2] += clock.elapsed().as_secs_f64();
             linear_its += u64::from(solved.iterations);
             // Limit the update: no overlap moves by more than a tenth of the smallest radius.
