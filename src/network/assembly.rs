@@ -604,8 +604,7 @@ impl<'a> Operator<'a> {
             for (k, yi) in chunk.iter_mut().enumerate() {
                 let i = start + k;
                 let mut v = drag * x.p[i];
-                for q in set.offsets[i] as usize..set.offsets[i + 1] as usize {
-                    let e = signed[q];
+                for &e in &signed[set.offsets[i] as usize..set.offsets[i + 1] as usize] {
                     v += flip_sign(scratch[(e & !SIGN) as usize].sn, u64::from(e >> 31) << 63);
                 }
                 *yi = v;
