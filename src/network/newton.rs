@@ -755,7 +755,7 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// Newton is in its fast convergence and the linear model's residual is the next
     /// iterate's, so the update lands in balance with a tenth to spare and solving further
     /// only moves it within the balance. On the pressed random packing of 10 000 spheres
-    /// the last update of a solve took 200 to 5000 CG iterations to reach `linear_tolerance`
+    /// the last update of a solve took 189 to 1123 CG iterations to reach `linear_tolerance`
     /// from a residual 2 to 1000 times above the balance (`docs/performance.md`, *Where the
     /// CG iterations go*); a solve of a few spheres converges before [`LOOSE_AFTER`] and is
     /// not changed.
