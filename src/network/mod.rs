@@ -91,7 +91,9 @@ pub struct NetworkParams {
     pub newton_tolerance: f64,
     /// Newton iterations before a step is refused (and retried shorter), `>= 1`.
     pub max_newton_iterations: u32,
-    /// Relative residual of each linear solve (inexact Newton), in `(0, 0.1]`.
+    /// Relative residual of each linear solve (inexact Newton), in `(0, 0.1]`; a Newton
+    /// update's solve past 50 CG iterations close to the balance stops once the balance is
+    /// in reach (`docs/network.md`, *The linear solve*).
     pub linear_tolerance: f64,
     /// Conjugate-gradient iterations per linear solve before it stops, `>= 1`.
     pub max_linear_iterations: u32,
