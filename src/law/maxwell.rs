@@ -122,51 +122,92 @@ impl MaxwellScheme {
             }
             Self::BackwardEuler => (force + load) / (1.0 + r),
             Self::Exponential => {
-                // (1 - e^{-r})/r cancels for small r: below r = 0.01 its Taylor series
-                // (truncation r^6/5040 < 3e-16) replaces it, and e^{-r} = 1 - r phi follows
-                // from it without an exp (within 1 ulp of `f64::exp`: the unit test); above,
-                // one exp, and the cancellation costs at most eps/r = 2e-14 relative. A branch,
-                // not a select of both, so that the small-r path computes no exp (about 49
-                // instructions); a contact population straddling r = 0.01 pays mispredicted
-                // branches for it instead (counted in instructions, not timed).
-                let (decay, phi) = if r < 0.01 {
-                    let phi = exp_quotient_series(r);
-                    (1.0 - r * phi, phi)
-                } else {
-                    let decay = exp_neg(r);
-                    (decay, (1.0 - decay) * inv_r)
-                };
-                force * decay + load * phi
+                let (decay, minus_phi) =
+                    exponential_factors(r, inv_r).unwrap_or_else(|| exponential_factors_far(r, inv_r));
+                force * decay - load * minus_phi
             }
         }
     }
 }
 
-/// `(1 - e^{-r})/r` by its Taylor series to `r^5/720`, for `0 <= r < 0.01` (truncation
-/// `r^6/5040 < 3e-16`).
+/// `(e^{-r}, -phi)` of the exponential Maxwell update, `phi = (1 - e^{-r})/r`, given
+/// `inv_r = 1/r`; `None` for `r >= 700` or NaN (then [`exponential_factors_far`]), so that a
+/// caller can leave that rare case to a path out of line before it changes any state.
+///
+/// `(1 - e^{-r})/r` cancels for small `r`: below `r = 0.01` its Taylor series (truncation
+/// `r^6/5040 < 3e-16`) replaces it, and `e^{-r} = 1 - r phi` follows from it without an exp
+/// (within 1 ulp of `f64::exp`: the unit test); above, one exp, and the cancellation costs at
+/// most `eps/r = 2e-14` relative. A branch, not a select of both, so that the small-`r` path
+/// computes no exp (about 49 instructions); a contact population straddling `r = 0.01` pays
+/// mispredicted branches for it instead (counted in instructions, not timed).
+///
+/// `-phi` rather than `phi`: the series then has its constants as the second operand of each
+/// addition (one instruction fewer a term), and `F e^{-r} - L (-phi)` is `F e^{-r} + L phi` bit
+/// for bit (negation is exact, and `a - (-b)` rounds as `a + b`).
 #[inline(always)]
+pub(crate) fn exponential_factors(r: f64, inv_r: f64) -> Option<(f64, f64)> {
+    if r < 0.01 {
+        let minus_phi = minus_exp_quotient_series(r);
+        Some((1.0 + r * minus_phi, minus_phi))
+    } else if r < 700.0 {
+        let decay = exp_neg_near(r);
+        Some((decay, (decay - 1.0) * inv_r))
+    } else {
+        None
+    }
+}
+
+/// [`exponential_factors`] for `r >= 700` or NaN, by `f64::exp`, out of line.
+#[cold]
+#[inline(never)]
+fn exponential_factors_far(r: f64, inv_r: f64) -> (f64, f64) {
+    let decay = exp_neg_far(r);
+    (decay, (decay - 1.0) * inv_r)
+}
+
+/// `(1 - e^{-r})/r` by its Taylor series to `r^5/720`, for `0 <= r < 0.01` (truncation
+/// `r^6/5040 < 3e-16`): `1 - r (1/2 - r (1/6 - r (1/24 - r (1/120 - r/720))))`.
+#[cfg(test)]
 fn exp_quotient_series(r: f64) -> f64 {
     1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0 - r * (1.0 / 720.0)))))
 }
 
-/// `e^{-r}` for `r >= 0`, inlined into the exponential Maxwell update (no call into libm, so
-/// no registers spilled around one): `e^{-r} = 2^k e^f` with `k = round(-r/ln 2)`, `f = -r - k
+/// `-(1 - e^{-r})/r`, the series of [`exp_quotient_series`] with every partial sum negated
+/// on every other level, so that each level is `c + r x` (bit for bit the negation of the
+/// series' value: `fl(-c + r x) = -fl(c - r x)`; the unit test checks it).
+#[inline(always)]
+fn minus_exp_quotient_series(r: f64) -> f64 {
+    let t4 = -(1.0 / 120.0) + r * (1.0 / 720.0);
+    let t3 = 1.0 / 24.0 + r * t4;
+    let t2 = -(1.0 / 6.0) + r * t3;
+    let t1 = 0.5 + r * t2;
+    -1.0 + r * t1
+}
+
+/// `e^{-r}` for `r >= 0`, its body ([`exp_neg_near`]) inlined into the exponential Maxwell
+/// update (no call into libm, so no registers spilled around one): `e^{-r} = 2^k e^f` with `k = round(-r/ln 2)`, `f = -r - k
 /// ln 2` by Cody-Waite's two-part `ln 2` (`|f| <= ln 2/2`), and `e^f = 1 + f + f^2 q(f)`, `q`
 /// the Taylor series to `f^11/13!` (truncation below `4e-18`) evaluated by Estrin's scheme for
 /// a short dependency chain. Pure arithmetic in a fixed order, so the same bits everywhere;
 /// within 1 ulp of `f64::exp` (measured in the unit test). `r` past 700 (also infinity, NaN)
 /// goes to `f64::exp`.
-#[inline]
+#[cfg(test)]
 pub(crate) fn exp_neg(r: f64) -> f64 {
+    if r >= 700.0 || r.is_nan() {
+        return exp_neg_far(r);
+    }
+    exp_neg_near(r)
+}
+
+/// [`exp_neg`] for `0 <= r < 700`.
+#[inline(always)]
+fn exp_neg_near(r: f64) -> f64 {
     /// `1.5 2^52`: adding it rounds to an integer, held in the low mantissa bits.
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     /// High part of `ln 2`, trailing zeros so `k LN2_HI` is exact for `|k| < 2^11`.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     /// `ln 2 - LN2_HI`.
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    if r >= 700.0 || r.is_nan() {
-        return exp_neg_far(r);
-    }
     let x = -r;
     let shifted = x * core::f64::consts::LOG2_E + SHIFTER;
     let k = shifted - SHIFTER;
@@ -264,38 +305,23 @@ pub(crate) fn advance_branch(
     c_e: f64,
     dt: f64,
 ) -> (f64, f64) {
-    let inverses = Inverses {
-        r: r.recip(),
-        k_dt: (k * dt).recip(),
-    };
-    advance_branch_with(state, scheme, v, k, r, c_e, dt, inverses)
+    let f_new = scheme.relax_with_inverse(state.force, k * v * dt, r, r.recip());
+    advance_to(state, f_new, v, c_e, dt, (k * dt).recip())
 }
 
-/// The reciprocals [`advance_branch_with`] multiplies by instead of dividing.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Inverses {
-    /// `1/r = tau/dt`.
-    pub r: f64,
-    /// `1/(k_n dt)` in 1/N.
-    pub k_dt: f64,
-}
-
-/// [`advance_branch`] given `1/r` and `1/(k dt)`, for a law that has them without a division
-/// (the sintering law prepares `1/(k_n dt)` once per step and gets `1/r = tau/dt` by a product).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-pub(crate) fn advance_branch_with(
+/// The rest of [`advance_branch`] once the scheme gave the new Maxwell force `f_new`
+/// (N): the viscous displacement, the state's stores, and the elastic-rate dashpot force and
+/// dissipated power it returns, given `1/(k_n dt)` (1/N).
+#[inline(always)]
+pub(crate) fn advance_to(
     state: &mut MaxwellState,
-    scheme: MaxwellScheme,
+    f_new: f64,
     v: f64,
-    k: f64,
-    r: f64,
     c_e: f64,
     dt: f64,
-    inverses: Inverses,
+    inv_k_dt: f64,
 ) -> (f64, f64) {
-    let f_new = scheme.relax_with_inverse(state.force, k * v * dt, r, inverses.r);
-    let elastic_rate = (f_new - state.force) * inverses.k_dt;
+    let elastic_rate = (f_new - state.force) * inv_k_dt;
     let viscous_rate = v - elastic_rate;
     // The dashpot carries the mean force of the step while it moves by du_v.
     let power = 0.5 * (f_new + state.force) * viscous_rate + c_e * elastic_rate * elastic_rate;
@@ -541,6 +567,57 @@ mod tests {
         for r in [0.01, 0.02, 1.0, 30.0] {
             assert_eq!(MaxwellScheme::Exponential.relax(1.0, 0.0, r), exp_neg(r));
         }
+    }
+
+    /// The exponential update's factors as the law computes them (`-phi` by the series with
+    /// its constants negated level by level, `e^{-r} = 1 + r (-phi)`, above 0.01
+    /// `(e^{-r} - 1)/r`) against the plain formula they replace (`phi` by
+    /// `exp_quotient_series`, `e^{-r} = 1 - r phi`, above 0.01 `(1 - e^{-r})/r` with `exp_neg`),
+    /// and the update `F e^{-r} - L (-phi)` against `F e^{-r} + L phi`: bit for bit, over `r`
+    /// from 1e-300 to 1e4 (log-spaced) and 0 to 0.02 (uniform), for forces and loads of either
+    /// sign.
+    #[test]
+    fn exponential_factors_are_the_plain_formula_bit_for_bit() {
+        use super::{exponential_factors, exponential_factors_far, exp_quotient_series, minus_exp_quotient_series};
+        let plain = |r: f64| {
+            let inv_r = r.recip();
+            if r < 0.01 {
+                let phi = exp_quotient_series(r);
+                (1.0 - r * phi, phi)
+            } else {
+                let decay = exp_neg(r);
+                (decay, (1.0 - decay) * inv_r)
+            }
+        };
+        let n = 100_000;
+        let mut far = 0;
+        let mut check = |r: f64| {
+            let (decay, phi) = plain(r);
+            let (d, m) = exponential_factors(r, r.recip()).unwrap_or_else(|| {
+                far += 1;
+                exponential_factors_far(r, r.recip())
+            });
+            assert_eq!(d.to_bits(), decay.to_bits(), "decay at r = {r:e}");
+            assert_eq!((-m).to_bits(), phi.to_bits(), "phi at r = {r:e}");
+            if r < 0.01 {
+                assert_eq!(minus_exp_quotient_series(r).to_bits(), (-phi).to_bits(), "r = {r:e}");
+            }
+            for (force, load) in [(1.0, 1e-3), (-2.5e-6, 7e-9), (3e-4, -1.1e-3), (-1e2, -3.0)] {
+                let old = force * decay + load * phi;
+                let new = force * d - load * m;
+                assert_eq!(new.to_bits(), old.to_bits(), "update at r = {r:e}");
+            }
+        };
+        for i in 0..=n {
+            check(10f64.powf(-300.0 + 304.0 * f64::from(i) / f64::from(n)));
+            check(0.02 * f64::from(i) / f64::from(n));
+        }
+        for r in [0.01f64.next_down(), 0.01, 699.999, 700.0, 745.2, f64::INFINITY] {
+            check(r);
+        }
+        // r >= 700 (and infinity) took the path out of line: 1e4 > r >= 700 on the log grid.
+        assert!(far > 100, "{far}");
+        assert!(exponential_factors(f64::NAN, f64::NAN).is_none());
     }
 
     #[test]

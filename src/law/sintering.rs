@@ -6,7 +6,7 @@
 //! law `a(u)` and the equilibrium neck `a_eq`.
 
 use super::maxwell::MaxwellScheme;
-use super::maxwell::{Inverses, MaxwellState, advance_branch_with, branch_force, state_carrying};
+use super::maxwell::{MaxwellState, advance_to, branch_force, exponential_factors, state_carrying};
 use super::{ContactForce, ContactModel, Step};
 use crate::error::ParameterError;
 use crate::geometry::Kinematics;
@@ -277,11 +277,18 @@ impl Sintering {
     /// [`SinteringParams::sintering_radius`], or the value its form resolved).
     #[inline(always)]
     fn driving_and_neck_squared(&self, kin: &Kinematics, radius: SinteringRadius) -> Option<(f64, f64)> {
-        // `eta` takes `a^2` straight from the neck law, so the sqrt is off its path.
         let a2 = self.neck_radius_squared(kin);
+        self.driving_given_neck_squared(kin, a2, radius).map(|f_s| (f_s, a2))
+    }
+
+    /// `F_s` of the contact at `a^2 = a2` (m^2), `None` past the equilibrium neck, with `R_s`
+    /// of kind `radius`.
+    #[inline(always)]
+    fn driving_given_neck_squared(&self, kin: &Kinematics, a2: f64, radius: SinteringRadius) -> Option<f64> {
+        // `eta` takes `a^2` straight from the neck law, so the sqrt is off its path.
         let a = a2.sqrt();
         let r_s = radius.at(kin);
-        (a < r_s * self.sin_half).then(|| (self.driving_force(a, r_s), a2))
+        (a < r_s * self.sin_half).then(|| self.driving_force(a, r_s))
     }
 
     /// `(F_s, r = dt k_n/eta)` of the contact at temperature `t` for `dt k_n` (m): `(0, 0)`
@@ -311,11 +318,62 @@ impl Sintering {
 impl Sintering {
     /// The evaluation, [`ContactModel::evaluate`], always inlined: `evaluate` keeps the
     /// inlining decision to its callers, [`ContactModel::evaluate_total`] forces it.
+    ///
+    /// Inline is only the path of the illustrative set's form on a prepared step
+    /// ([`Sintering::evaluate_plain`]); any other form, an unprepared step and an exponential
+    /// update with `r >= 700` go to [`Sintering::evaluate_other`], out of line, so that the
+    /// inlined path holds no call (no registers saved around one) and, as `evaluate`, is small
+    /// enough for a caller to inline. Both compute the same expressions, so the same bits (the
+    /// unit test).
     #[inline(always)]
     fn evaluate_inline(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         if !kin.in_contact() {
             return ContactForce::ZERO;
         }
+        if let Form::Plain { k } = self.form
+            && self.prepared_for(step)
+            && let Some(f) = self.evaluate_plain(kin, state, step, k)
+        {
+            return f;
+        }
+        self.evaluate_other(kin, state, step)
+    }
+
+    /// True when the last [`ContactModel::prepare`] was for the `dt` and the temperature of
+    /// `step`, so that its constants hold.
+    #[inline(always)]
+    fn prepared_for(&self, step: &Step) -> bool {
+        // `dt == prepared.dt && t == prepared.temperature` in one test: for a step's `dt` and
+        // `t` (finite, > 0, so no signed zero or NaN) against a finite value or NaN, `==` is
+        // equality of the bits.
+        let key = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+        key(step.dt(), self.prepared.dt) | key(step.temperature(), self.prepared.temperature) == 0
+    }
+
+    /// The evaluation of a contact in contact in the plain form, `k_n = k` (N/m), on the step
+    /// [`ContactModel::prepare`] was for; `None` (the state untouched) for an exponential
+    /// update with `r >= 700` or a NaN `r`, which [`Sintering::evaluate_other`] takes.
+    #[inline(always)]
+    fn evaluate_plain(
+        &self,
+        kin: &Kinematics,
+        state: &mut MaxwellState,
+        step: &Step,
+        k: f64,
+    ) -> Option<ContactForce> {
+        let c = &self.prepared;
+        let terms = self.contact_terms(kin, step, k, SinteringRadius::TwiceEffective, c);
+        let (decay, minus_phi) = exponential_factors(terms.r, terms.inv_r)?;
+        // `F e^{-r} + L phi` of `MaxwellScheme::relax_with_inverse`, bit for bit.
+        let f_new = state.force * decay - terms.load * minus_phi;
+        Some(self.finish(kin, state, step, k, 0.0, c, &terms, f_new))
+    }
+
+    /// Any other evaluation of a contact in contact: a form other than the plain one, a step
+    /// other than the prepared one (its constants computed here), an exponential update with
+    /// `r >= 700`. Out of line: see [`Sintering::evaluate_inline`].
+    #[inline(never)]
+    fn evaluate_other(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         match self.form {
             Form::Plain { k } => self.evaluate_with(
                 kin,
@@ -344,8 +402,8 @@ impl Sintering {
 
     /// The evaluation of a contact in contact, given its stiffness `k` (N/m), elastic-rate
     /// dashpot `c_e` (N s/m), the sintering radius's kind and the scheme: inlined into each arm
-    /// of [`ContactModel::evaluate`]'s match on the form, so that a resolved form's constants
-    /// fold into it.
+    /// of [`Sintering::evaluate_other`]'s match on the form, so that a resolved form's
+    /// constants fold into it.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn evaluate_with(
@@ -358,23 +416,77 @@ impl Sintering {
         sintering_radius: SinteringRadius,
         scheme: MaxwellScheme,
     ) -> ContactForce {
+        let c = self.step_constants(step.temperature(), step.dt(), k);
+        let terms = self.contact_terms(kin, step, k, sintering_radius, &c);
+        let f_new = scheme.relax_with_inverse(state.force, terms.load, terms.r, terms.inv_r);
+        self.finish(kin, state, step, k, c_e, &c, &terms, f_new)
+    }
+
+    /// What a contact in contact brings to its Maxwell update, with the step's constants `c`
+    /// for stiffness `k` (N/m): `F_s`, `tau = eta/k_n = pi a^4/(8 D_eff k_n)`, `r = dt/tau`
+    /// (the one division of the contact), `1/r = tau/dt` and the load `k_n v dt`.
+    #[inline(always)]
+    fn contact_terms(
+        &self,
+        kin: &Kinematics,
+        step: &Step,
+        k: f64,
+        sintering_radius: SinteringRadius,
+        c: &Prepared,
+    ) -> ContactTerms {
         let dt = step.dt();
-        let c = self.step_constants(step.temperature(), dt, k);
-        // tau = eta/k_n = pi a^4/(8 D_eff k_n), r = dt/tau: the one division of the contact.
-        let (f_s, tau, r, inv_r) = match self.driving_and_neck_squared(kin, sintering_radius) {
-            Some((f_s, a2)) => {
+        // In contact `u > 0`, so the neck law's `max(u, 0)` is `u`.
+        let a2 = self.neck_kappa(kin) * kin.overlap;
+        let (f_s, tau, r, inv_r) = match self.driving_given_neck_squared(kin, a2, sintering_radius) {
+            Some(f_s) => {
                 let tau = a2 * a2 * c.tau_per_a4;
                 (f_s, tau, dt / tau, tau * c.inv_dt)
             }
             None => (0.0, f64::INFINITY, 0.0, f64::INFINITY),
         };
-        let inverses = Inverses {
-            r: inv_r,
-            k_dt: c.inv_k_dt,
-        };
-        let parts = advance_branch_with(state, scheme, kin.normal_velocity, k, r, c_e, dt, inverses);
-        branch_force(state, parts, f_s, k, c_e, tau)
+        ContactTerms {
+            driving: f_s,
+            tau,
+            r,
+            inv_r,
+            load: k * kin.normal_velocity * dt,
+        }
     }
+
+    /// The Maxwell branch moved to `f_new` (N) and the contact's decomposed force, for
+    /// stiffness `k` (N/m), elastic-rate dashpot `c_e` (N s/m), the step's constants `c` and
+    /// the contact's `terms`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn finish(
+        &self,
+        kin: &Kinematics,
+        state: &mut MaxwellState,
+        step: &Step,
+        k: f64,
+        c_e: f64,
+        c: &Prepared,
+        terms: &ContactTerms,
+        f_new: f64,
+    ) -> ContactForce {
+        let parts = advance_to(state, f_new, kin.normal_velocity, c_e, step.dt(), c.inv_k_dt);
+        branch_force(state, parts, terms.driving, k, c_e, terms.tau)
+    }
+}
+
+/// What [`Sintering::contact_terms`] computes for a contact's Maxwell update.
+#[derive(Debug, Clone, Copy)]
+struct ContactTerms {
+    /// `F_s` in N (0 past the equilibrium neck).
+    driving: f64,
+    /// `tau = eta/k_n` in s (infinity past the equilibrium neck).
+    tau: f64,
+    /// `r = dt/tau`.
+    r: f64,
+    /// `1/r = tau/dt`.
+    inv_r: f64,
+    /// `k_n v dt` in N.
+    load: f64,
 }
 
 /// A law with a [`Sintering`] part: the sintering law itself, or a [`Blend`](super::Blend)
@@ -581,6 +693,31 @@ mod tests {
         general_prepared.prepare(&steps[0]);
         same_bits(&prepared, &general, &steps);
         same_bits(&prepared, &general_prepared, &steps);
+        // A diffusivity scaled so that `r = dt/tau` spans 5e-6..2e4 over the contacts: the
+        // prepared plain path hands `r >= 700` to the path out of line, with the same bits.
+        let scaled = Sintering::new(SinteringParams {
+            time_scale: 1e3,
+            ..SinteringParams::default()
+        })
+        .expect("valid");
+        let r: Vec<f64> = contacts()
+            .iter()
+            .map(|kin| {
+                let f = scaled.evaluate(kin, &mut MaxwellState::default(), &steps[0]);
+                steps[0].dt() / f.relaxation_time
+            })
+            .collect();
+        let count = |p: &dyn Fn(f64) -> bool| r.iter().filter(|&&r| p(r)).count();
+        assert!(count(&|r| r >= 700.0) > 100, "{}", count(&|r| r >= 700.0));
+        assert!(count(&|r| r > 0.0 && r < 0.01) > 100, "{}", count(&|r| r > 0.0 && r < 0.01));
+        assert!(count(&|r| (0.01..700.0).contains(&r)) > 100);
+        let mut scaled_prepared = scaled;
+        scaled_prepared.prepare(&steps[0]);
+        let scaled_general = Sintering {
+            form: Form::General,
+            ..scaled
+        };
+        same_bits(&scaled_prepared, &scaled_general, &steps);
         // Each choice out of the plain form.
         let others = [
             SinteringParams {
