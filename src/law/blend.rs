@@ -128,7 +128,7 @@ pub struct BlendState<SA, SB> {
 /// assert!((after.total - before.total).abs() < 1e-15); // continuous through the switch
 /// # Ok::<(), sinterdem::ParameterError>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
@@ -145,6 +145,40 @@ pub struct Blend<A, B> {
     first: A,
     second: B,
     ramp: Ramp,
+    /// The weight of the last [`ContactModel::prepare`]'s step.
+    prepared: PreparedWeight,
+}
+
+/// Two blends are equal when their laws and ramps are: the prepared weight is a cache.
+impl<A: PartialEq, B: PartialEq> PartialEq for Blend<A, B> {
+    fn eq(&self, other: &Self) -> bool {
+        self.first == other.first && self.second == other.second && self.ramp == other.ramp
+    }
+}
+
+/// The ramp's weight at the last [`ContactModel::prepare`]'s step, computed once per step
+/// instead of once per contact.
+#[derive(Debug, Clone, Copy)]
+struct PreparedWeight {
+    /// The time in s the weight is for; NaN before the first `prepare` (a step's time and
+    /// temperature are finite, so it matches none).
+    time: f64,
+    /// The temperature in K the weight is for; NaN before the first `prepare`.
+    temperature: f64,
+    /// `w` of [`Ramp::weight`] there.
+    weight: f64,
+    /// `1 - w`.
+    complement: f64,
+}
+
+impl PreparedWeight {
+    /// Nothing prepared yet.
+    const NONE: Self = Self {
+        time: f64::NAN,
+        temperature: f64::NAN,
+        weight: f64::NAN,
+        complement: f64::NAN,
+    };
 }
 
 impl<A: ContactModel, B: ContactModel> Blend<A, B> {
@@ -154,7 +188,12 @@ impl<A: ContactModel, B: ContactModel> Blend<A, B> {
     /// A [`ParameterError`] when the ramp is invalid.
     pub fn new(first: A, second: B, ramp: Ramp) -> Result<Self, ParameterError> {
         ramp.validate()?;
-        Ok(Self { first, second, ramp })
+        Ok(Self {
+            first,
+            second,
+            ramp,
+            prepared: PreparedWeight::NONE,
+        })
     }
 
     /// The outgoing law.
@@ -186,7 +225,13 @@ impl<A, B: super::SinteringPart> super::SinteringPart for Blend<A, B> {
 /// `(1 - w) x + w y`.
 #[inline(always)]
 fn lerp(w: f64, x: f64, y: f64) -> f64 {
-    (1.0 - w) * x + w * y
+    lerp_with(1.0 - w, w, x, y)
+}
+
+/// [`lerp`] given `1 - w` as `complement`.
+#[inline(always)]
+fn lerp_with(complement: f64, w: f64, x: f64, y: f64) -> f64 {
+    complement * x + w * y
 }
 
 /// `(1 - w) a + w b`, part by part.
@@ -208,6 +253,21 @@ fn mix(w: f64, a: &ContactForce, b: &ContactForce) -> ContactForce {
 }
 
 impl<A: ContactModel, B: ContactModel> Blend<A, B> {
+    /// `(w, 1 - w)` at `step`: those of the last [`ContactModel::prepare`] when its step had
+    /// the time and temperature of `step` (the same bits), else computed from the ramp.
+    #[inline(always)]
+    fn weights(&self, step: &Step) -> (f64, f64) {
+        // Both the time and the temperature against those of `prepare`'s step (one test of
+        // bits, as the sintering law's), not the ramp's variable alone: no select of which.
+        let key = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+        if key(step.time(), self.prepared.time) | key(step.temperature(), self.prepared.temperature) == 0 {
+            (self.prepared.weight, self.prepared.complement)
+        } else {
+            let w = self.ramp.weight(step);
+            (w, 1.0 - w)
+        }
+    }
+
     /// The total of the step that activates the second law on a contact, out of line: once
     /// per contact.
     #[cold]
@@ -244,7 +304,7 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
             state.active = true;
             return mix(self.ramp.weight(step), &fa, &fb);
         }
-        let w = self.ramp.weight(step);
+        let (w, _) = self.weights(step);
         let fb = self.second.evaluate(kin, &mut state.second, step);
         if w >= 1.0 {
             return fb;
@@ -268,18 +328,14 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
             }
             return self.activation_total(kin, state, step);
         }
-        // Past the ramp (`w = 1`, as `Ramp::weight` finds it) the second law alone, in one test.
-        let (x, width) = self.ramp.offset(step);
-        if x >= width {
-            return self.second.evaluate_total(kin, &mut state.second, step);
-        }
-        let w = self.ramp.weight(step);
+        // The step's weights as `prepare` found them; past the ramp the second law alone.
+        let (w, complement) = self.weights(step);
         let fb = self.second.evaluate_total(kin, &mut state.second, step);
         if w >= 1.0 {
             return fb;
         }
         let fa = self.first.evaluate_total(kin, &mut state.first, step);
-        lerp(w, fa, fb)
+        lerp_with(complement, w, fa, fb)
     }
 
     /// Both laws started carrying `force` (N), as far as each can: before the ramp the first
@@ -319,7 +375,7 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         Self {
             first: self.first.quasi_static(),
             second: self.second.quasi_static(),
-            ramp: self.ramp,
+            ..*self
         }
     }
 
@@ -331,9 +387,18 @@ impl<A: ContactModel, B: ContactModel> ContactModel for Blend<A, B> {
         self.first.reads_effective_radius() || self.second.reads_effective_radius()
     }
 
+    /// Both laws' own `prepare`, and the ramp's weight `w` and `1 - w` at the step, which the
+    /// contacts of a step with its time and temperature then read instead of computing it.
     fn prepare(&mut self, step: &Step) {
         self.first.prepare(step);
         self.second.prepare(step);
+        let w = self.ramp.weight(step);
+        self.prepared = PreparedWeight {
+            time: step.time(),
+            temperature: step.temperature(),
+            weight: w,
+            complement: 1.0 - w,
+        };
     }
 
     /// `(1 - w) t_first + w t_second` of the laws' own tangents; on the step that activates
@@ -462,5 +527,66 @@ mod tests {
         let out = Kinematics::new(-1e-9, 0.0, 1e-5, 1e-5, 1e-11, 1e-11);
         let step = Step::new(1e-3, 0.0, 1673.0).expect("valid step");
         assert_eq!(law.evaluate_total(&out, &mut BlendState::default(), &step), 0.0);
+    }
+
+    /// The weight `prepare` caches gives the bits of the weight computed per contact: a blend
+    /// prepared for each step, one prepared for the first step only (a stale cache for the
+    /// others) and one never prepared give the same forces and states, bit for bit, through
+    /// `evaluate` and `evaluate_total`, for a ramp in time and one in temperature.
+    #[test]
+    fn the_prepared_weight_gives_the_bits_of_the_ramp() {
+        let ramps = [
+            (Ramp::Time {
+                start: 2e-3,
+                duration: 4e-3,
+            }, false),
+            (Ramp::Temperature {
+                start: 1600.0,
+                span: 100.0,
+            }, true),
+        ];
+        for (ramp, heating) in ramps {
+            let fresh = Blend::new(
+                KelvinVoigt::new(KelvinVoigtParams::default()).expect("valid"),
+                Sintering::new(SinteringParams::default()).expect("valid"),
+                ramp,
+            )
+            .expect("valid ramp");
+            let steps: Vec<Step> = (0..12)
+                .map(|n| {
+                    let t = if heating { 1590.0 + 10.0 * f64::from(n) } else { 1673.0 };
+                    Step::new(1e-3, 1e-3 * f64::from(n), t).expect("valid step")
+                })
+                .collect();
+            let (mut each, mut stale) = (fresh, fresh);
+            stale.prepare(&steps[0]);
+            let mut rng = SplitMix64::new(0x5eed_0003);
+            let mut mid_ramp = 0;
+            for _ in 0..200 {
+                let (ri, rj) = (rng.range(8e-6, 12e-6), rng.range(8e-6, 12e-6));
+                let u = rng.log_uniform(1e-10, 1e-6);
+                let mut states = [BlendState::default(); 6];
+                for (n, step) in steps.iter().enumerate() {
+                    let v = rng.range(-1e-2, 1e-2);
+                    let kin = Kinematics::new(u * (1.0 + 0.1 * n as f64), v, ri, rj, 1e-11, 2e-11);
+                    each.prepare(step);
+                    let w = ramp.weight(step);
+                    mid_ramp += usize::from(w > 0.0 && w < 1.0);
+                    let [s0, s1, s2, s3, s4, s5] = &mut states;
+                    let reference = fresh.evaluate(&kin, s0, step);
+                    for (law, s) in [(&each, s1), (&stale, s2)] {
+                        let f = law.evaluate(&kin, s, step);
+                        assert_eq!(format!("{f:?}"), format!("{reference:?}"), "{step:?}");
+                    }
+                    let total = fresh.evaluate_total(&kin, s3, step);
+                    assert_eq!(total.to_bits(), reference.total.to_bits());
+                    for (law, s) in [(&each, s4), (&stale, s5)] {
+                        assert_eq!(law.evaluate_total(&kin, s, step).to_bits(), total.to_bits());
+                    }
+                    assert!(states.iter().all(|s| *s == states[0]), "{step:?}");
+                }
+            }
+            assert!(mid_ramp > 200, "{mid_ramp}");
+        }
     }
 }

@@ -324,19 +324,28 @@ impl Sintering {
     /// update with `r >= 700` go to [`Sintering::evaluate_other`], out of line, so that the
     /// inlined path holds no call (no registers saved around one) and, as `evaluate`, is small
     /// enough for a caller to inline. Both compute the same expressions, so the same bits (the
-    /// unit test).
+    /// unit test). The paths join on what `keep` takes of the force (for
+    /// [`ContactModel::evaluate_total`] the total), not on the whole [`ContactForce`], which
+    /// the call out of line returns in memory: joined there, the inlined path would store all
+    /// its parts.
     #[inline(always)]
-    fn evaluate_inline(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
+    fn evaluate_inline<T>(
+        &self,
+        kin: &Kinematics,
+        state: &mut MaxwellState,
+        step: &Step,
+        keep: impl Fn(&ContactForce) -> T,
+    ) -> T {
         if !kin.in_contact() {
-            return ContactForce::ZERO;
+            return keep(&ContactForce::ZERO);
         }
         if let Form::Plain { k } = self.form
             && self.prepared_for(step)
             && let Some(f) = self.evaluate_plain(kin, state, step, k)
         {
-            return f;
+            return keep(&f);
         }
-        self.evaluate_other(kin, state, step)
+        keep(&self.evaluate_other(kin, state, step))
     }
 
     /// True when the last [`ContactModel::prepare`] was for the `dt` and the temperature of
@@ -536,14 +545,14 @@ impl ContactModel for Sintering {
 
     #[inline]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
-        self.evaluate_inline(kin, state, step)
+        self.evaluate_inline(kin, state, step, |f| *f)
     }
 
     /// [`Sintering`]'s evaluation inlined into the caller, which then computes the total and
     /// the state only.
     #[inline(always)]
     fn evaluate_total(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> f64 {
-        self.evaluate_inline(kin, state, step).total
+        self.evaluate_inline(kin, state, step, |f| f.total)
     }
 
     /// The Maxwell branch starts carrying `force + F_s`, so the total equals `force`.
