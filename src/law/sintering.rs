@@ -316,8 +316,8 @@ impl Sintering {
 }
 
 impl Sintering {
-    /// The evaluation, [`ContactModel::evaluate`], always inlined: `evaluate` keeps the
-    /// inlining decision to its callers, [`ContactModel::evaluate_total`] forces it.
+    /// The evaluation, [`ContactModel::evaluate`] and [`ContactModel::evaluate_total`], always
+    /// inlined into their callers.
     ///
     /// Inline is only the path of the illustrative set's form on a prepared step
     /// ([`Sintering::evaluate_plain`]); any other form, an unprepared step and an exponential
@@ -543,7 +543,9 @@ impl ContactModel for Sintering {
         }
     }
 
-    #[inline]
+    /// Always inlined: the inlined part is the plain form's prepared path (about 80
+    /// instructions), the rest a call ([`Sintering::evaluate_inline`]).
+    #[inline(always)]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         self.evaluate_inline(kin, state, step, |f| *f)
     }
