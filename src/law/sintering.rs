@@ -544,7 +544,7 @@ impl ContactModel for Sintering {
     }
 
     /// Always inlined: the inlined part is the plain form's prepared path (about 80
-    /// instructions), the rest a call ([`Sintering::evaluate_inline`]).
+    /// instructions); any other form, an unprepared step and `r >= 700` are a call out of line.
     #[inline(always)]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         self.evaluate_inline(kin, state, step, |f| *f)
