@@ -324,17 +324,22 @@ impl Sintering {
     /// update with `r >= 700` go to [`Sintering::evaluate_other`], out of line, so that the
     /// inlined path holds no call (no registers saved around one) and, as `evaluate`, is small
     /// enough for a caller to inline. Both compute the same expressions, so the same bits (the
-    /// unit test). The paths join on what `keep` takes of the force (for
-    /// [`ContactModel::evaluate_total`] the total), not on the whole [`ContactForce`], which
-    /// the call out of line returns in memory: joined there, the inlined path would store all
-    /// its parts.
+    /// unit test). `keep` takes what the caller returns of the inlined path's force (for
+    /// [`ContactModel::evaluate_total`] the total alone), `slow` is the call out of line
+    /// ([`Sintering::evaluate_other`], [`Sintering::evaluate_other_total`]) and `keep_slow`
+    /// takes the same of what it returns in memory. So the two paths join on values (the
+    /// force's parts in registers), not on the memory of the call's result, which the inlined
+    /// path would otherwise store all its parts to (measured: 117.9 instructions per
+    /// `evaluate` against 108.9).
     #[inline(always)]
-    fn evaluate_inline<T>(
+    fn evaluate_inline<S, T>(
         &self,
         kin: &Kinematics,
         state: &mut MaxwellState,
         step: &Step,
         keep: impl Fn(&ContactForce) -> T,
+        slow: impl FnOnce(&Self, &Kinematics, &mut MaxwellState, &Step) -> S,
+        keep_slow: impl FnOnce(&S) -> T,
     ) -> T {
         if !kin.in_contact() {
             return keep(&ContactForce::ZERO);
@@ -345,7 +350,7 @@ impl Sintering {
         {
             return keep(&f);
         }
-        keep(&self.evaluate_other(kin, state, step))
+        keep_slow(&slow(self, kin, state, step))
     }
 
     /// True when the last [`ContactModel::prepare`] was for the `dt` and the temperature of
@@ -383,6 +388,19 @@ impl Sintering {
     /// `r >= 700`. Out of line: see [`Sintering::evaluate_inline`].
     #[inline(never)]
     fn evaluate_other(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
+        self.evaluate_general(kin, state, step)
+    }
+
+    /// The total of [`Sintering::evaluate_other`], out of line too, computing no other part.
+    #[inline(never)]
+    fn evaluate_other_total(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> f64 {
+        self.evaluate_general(kin, state, step).total
+    }
+
+    /// The body of [`Sintering::evaluate_other`]: the form matched, the step's constants
+    /// those of [`ContactModel::prepare`] or computed.
+    #[inline(always)]
+    fn evaluate_general(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
         match self.form {
             Form::Plain { k } => self.evaluate_with(
                 kin,
@@ -411,7 +429,7 @@ impl Sintering {
 
     /// The evaluation of a contact in contact, given its stiffness `k` (N/m), elastic-rate
     /// dashpot `c_e` (N s/m), the sintering radius's kind and the scheme: inlined into each arm
-    /// of [`Sintering::evaluate_other`]'s match on the form, so that a resolved form's
+    /// of [`Sintering::evaluate_general`]'s match on the form, so that a resolved form's
     /// constants fold into it.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -547,14 +565,14 @@ impl ContactModel for Sintering {
     /// instructions); any other form, an unprepared step and `r >= 700` are a call out of line.
     #[inline(always)]
     fn evaluate(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> ContactForce {
-        self.evaluate_inline(kin, state, step, |f| *f)
+        self.evaluate_inline(kin, state, step, |f| *f, Self::evaluate_other, |f| *f)
     }
 
     /// [`Sintering`]'s evaluation inlined into the caller, which then computes the total and
     /// the state only.
     #[inline(always)]
     fn evaluate_total(&self, kin: &Kinematics, state: &mut MaxwellState, step: &Step) -> f64 {
-        self.evaluate_inline(kin, state, step, |f| f.total)
+        self.evaluate_inline(kin, state, step, |f| f.total, Self::evaluate_other_total, |t| *t)
     }
 
     /// The Maxwell branch starts carrying `force + F_s`, so the total equals `force`.
