@@ -536,14 +536,20 @@ mod tests {
     #[test]
     fn the_prepared_weight_gives_the_bits_of_the_ramp() {
         let ramps = [
-            (Ramp::Time {
-                start: 2e-3,
-                duration: 4e-3,
-            }, false),
-            (Ramp::Temperature {
-                start: 1600.0,
-                span: 100.0,
-            }, true),
+            (
+                Ramp::Time {
+                    start: 2e-3,
+                    duration: 4e-3,
+                },
+                false,
+            ),
+            (
+                Ramp::Temperature {
+                    start: 1600.0,
+                    span: 100.0,
+                },
+                true,
+            ),
         ];
         for (ramp, heating) in ramps {
             let fresh = Blend::new(
@@ -554,7 +560,11 @@ mod tests {
             .expect("valid ramp");
             let steps: Vec<Step> = (0..12)
                 .map(|n| {
-                    let t = if heating { 1590.0 + 10.0 * f64::from(n) } else { 1673.0 };
+                    let t = if heating {
+                        1590.0 + 10.0 * f64::from(n)
+                    } else {
+                        1673.0
+                    };
                     Step::new(1e-3, 1e-3 * f64::from(n), t).expect("valid step")
                 })
                 .collect();

@@ -578,7 +578,9 @@ mod tests {
     /// sign.
     #[test]
     fn exponential_factors_are_the_plain_formula_bit_for_bit() {
-        use super::{exponential_factors, exponential_factors_far, exp_quotient_series, minus_exp_quotient_series};
+        use super::{
+            exp_quotient_series, exponential_factors, exponential_factors_far, minus_exp_quotient_series,
+        };
         let plain = |r: f64| {
             let inv_r = r.recip();
             if r < 0.01 {
@@ -600,7 +602,11 @@ mod tests {
             assert_eq!(d.to_bits(), decay.to_bits(), "decay at r = {r:e}");
             assert_eq!((-m).to_bits(), phi.to_bits(), "phi at r = {r:e}");
             if r < 0.01 {
-                assert_eq!(minus_exp_quotient_series(r).to_bits(), (-phi).to_bits(), "r = {r:e}");
+                assert_eq!(
+                    minus_exp_quotient_series(r).to_bits(),
+                    (-phi).to_bits(),
+                    "r = {r:e}"
+                );
             }
             for (force, load) in [(1.0, 1e-3), (-2.5e-6, 7e-9), (3e-4, -1.1e-3), (-1e2, -3.0)] {
                 let old = force * decay + load * phi;

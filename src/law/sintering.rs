@@ -278,7 +278,8 @@ impl Sintering {
     #[inline(always)]
     fn driving_and_neck_squared(&self, kin: &Kinematics, radius: SinteringRadius) -> Option<(f64, f64)> {
         let a2 = self.neck_radius_squared(kin);
-        self.driving_given_neck_squared(kin, a2, radius).map(|f_s| (f_s, a2))
+        self.driving_given_neck_squared(kin, a2, radius)
+            .map(|f_s| (f_s, a2))
     }
 
     /// `F_s` of the contact at `a^2 = a2` (m^2), `None` past the equilibrium neck, with `R_s`
@@ -738,7 +739,11 @@ mod tests {
             .collect();
         let count = |p: &dyn Fn(f64) -> bool| r.iter().filter(|&&r| p(r)).count();
         assert!(count(&|r| r >= 700.0) > 100, "{}", count(&|r| r >= 700.0));
-        assert!(count(&|r| r > 0.0 && r < 0.01) > 100, "{}", count(&|r| r > 0.0 && r < 0.01));
+        assert!(
+            count(&|r| r > 0.0 && r < 0.01) > 100,
+            "{}",
+            count(&|r| r > 0.0 && r < 0.01)
+        );
         assert!(count(&|r| (0.01..700.0).contains(&r)) > 100);
         let mut scaled_prepared = scaled;
         scaled_prepared.prepare(&steps[0]);
