@@ -1437,8 +1437,8 @@ impl<L: ContactModel, W: ContactModel> Solver<L, W> {
     /// use sinterdem::{KelvinVoigt, KelvinVoigtParams};
     /// let law = KelvinVoigt::new(KelvinVoigtParams::default())?;
     /// let x = vec![DVec3::new(-0.99e-3, 0.0, 0.0), DVec3::new(0.99e-3, 0.0, 0.0)];
-    /// let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![1e-3; 2], 3000.0)?;
-    /// let domain = Domain::open();
+    /// let particles = Particles::new(x, vec![DVec3::ZERO; 2], vec![1e-3; 2], 3000.0, 1.0)?;
+    /// let domain = Domain::unbounded();
     /// let mut params = SolverParams::default();
     /// params.time_step = TimeStep::Fixed(1e-7);
     /// params.energy_books = false;
