@@ -13,11 +13,18 @@
 //!
 //! Progress lines (every 10 steps, with the refused steps, Newton updates and CG iterations so
 //! far) go to stderr. One thread: `RAYON_NUM_THREADS=1`.
+//!
+//! Checkpoints, to come back to a point of a long run without running up to it again:
+//! `NETWORK_CHECKPOINT_EVERY=N NETWORK_CHECKPOINT_DIR=DIR` writes the solver's
+//! [`NetworkSolver::checkpoint`] (bincode) to `DIR/tol<TOLERANCE>_step<STEPS>.bin` every `N`
+//! steps; `NETWORK_RESUME=FILE` starts the (first) tolerance's run from such a file instead of
+//! the green body (the density at the start and the counts printed are then those from the
+//! checkpoint on).
 #[path = "network_support/packing.rs"]
 mod packing;
 
 use packing::{R, cpu_seconds, fcc, packing, peak_rss};
-use sinterdem::network::{NetworkParams, NetworkSolver};
+use sinterdem::network::{NetworkCheckpoint, NetworkParams, NetworkSolver};
 use sinterdem::schedule::{Schedule, Sign};
 use sinterdem::{Sintering, SinteringParams};
 
@@ -32,6 +39,11 @@ fn main() {
         tolerances = vec![1e-4, 1e-5];
     }
     let law = Sintering::new(SinteringParams::default()).unwrap();
+    let every: Option<u64> = std::env::var("NETWORK_CHECKPOINT_EVERY")
+        .ok()
+        .map(|s| s.parse().expect("NETWORK_CHECKPOINT_EVERY: a number of steps"));
+    let dir = std::env::var("NETWORK_CHECKPOINT_DIR").unwrap_or_else(|_| ".".into());
+    let mut resume = std::env::var("NETWORK_RESUME").ok();
     let mut results = Vec::new();
     for &tolerance in &tolerances {
         let (p, domain) = if let Some(path) = source.strip_prefix("data:") {
@@ -50,7 +62,19 @@ fn main() {
         params.box_stress = Some(Schedule::new("box_stress", 0.0, Sign::Any).unwrap());
         let clock = std::time::Instant::now();
         let cpu0 = cpu_seconds();
-        let mut net = NetworkSolver::new(law, law, p, domain, vec![], params).unwrap();
+        let mut net = if let Some(file) = resume.take() {
+            let bytes = std::fs::read(&file).expect("NETWORK_RESUME: a readable file");
+            let saved: NetworkCheckpoint<_, _> =
+                bincode::deserialize(&bytes).expect("NETWORK_RESUME: a network checkpoint");
+            eprintln!(
+                "resumed from {file}: t {:.10e} s, step {}",
+                saved.time(),
+                saved.steps()
+            );
+            NetworkSolver::restore(law, law, saved).unwrap()
+        } else {
+            NetworkSolver::new(law, law, p, domain, vec![], params).unwrap()
+        };
         let density0 = net.relative_density();
         let (mut newton, mut cg, mut rejected) = (0u64, 0u64, 0u64);
         let [mut c, mut a, mut s] = [0.0; 3];
@@ -58,7 +82,7 @@ fn main() {
         // printed as it is reached, so that runs that do not finish compare where they got.
         let mut checkpoints: Vec<f64> = (-3..=5).map(|e| 10f64.powi(e)).filter(|t| *t < end).collect();
         checkpoints.push(end);
-        let mut next = 0;
+        let mut next = checkpoints.iter().take_while(|t| **t <= net.time()).count();
         while net.time() < end {
             if net.time() >= checkpoints[next] {
                 println!(
@@ -70,6 +94,11 @@ fn main() {
                     cpu_seconds() - cpu0
                 );
                 next += 1;
+            }
+            if every.is_some_and(|e| net.steps() % e == 0) {
+                let file = format!("{dir}/tol{tolerance:e}_step{}.bin", net.steps());
+                std::fs::write(&file, bincode::serialize(&net.checkpoint()).unwrap())
+                    .expect("NETWORK_CHECKPOINT_DIR: a writable folder");
             }
             if let Err(e) = net.step_toward(checkpoints[next]) {
                 eprintln!("tolerance {tolerance:e}: stopped: {e}");

@@ -890,7 +890,9 @@ fn a_sphere_pressed_on_a_kelvin_voigt_wall_by_a_servo_carries_the_target_load() 
 /// Three spheres in a row: A and B sinter (B moves towards A, away from C), and C, a rattler,
 /// sits `0.5e-3 tolerance` of the error control's floor (a hundredth of the mean overlap)
 /// from B. Without the rule C is never touched (the gap only grows); with it the pair B-C
-/// closes at the first step and its neck grows.
+/// closes at the first step and its neck grows from its touch as a free neck does,
+/// `u^3 ~ t` (C is held by that neck alone: its viscous force `eta du/dt`, `eta ~ a^4 ~ u^2`,
+/// carries the driving force).
 #[test]
 fn a_pair_apart_by_less_than_the_resolution_is_brought_into_touch() {
     let u0 = start_overlap(R, R);
@@ -911,12 +913,71 @@ fn a_pair_apart_by_less_than_the_resolution_is_brought_into_touch() {
         "gap {start_gap:e}"
     );
     net.step().unwrap();
-    let u1 = overlap_of(&net, 1, 2);
+    let (u1, t1) = (overlap_of(&net, 1, 2), net.time());
     for _ in 0..20 {
         net.step().unwrap();
     }
-    let u21 = overlap_of(&net, 1, 2);
-    println!("gap {start_gap:e} m; B-C overlap {u1:e} m after 1 step, {u21:e} m after 21");
+    let (u21, t21) = (overlap_of(&net, 1, 2), net.time());
+    let free = (t21 / t1).cbrt();
+    println!(
+        "gap {start_gap:e} m; B-C overlap {u1:e} m after 1 step (t = {t1:e} s), {u21:e} m after 21 \
+         (t = {t21:e} s): grown {:.3} times, the free neck's (t21/t1)^(1/3) {free:.3}",
+        u21 / u1
+    );
     assert!(u1 > 0.0, "B-C overlap {u1:e} m after the first step");
-    assert!(u21 > 10.0 * u1, "the neck did not grow: {u1:e} -> {u21:e} m");
+    // Measured: 1.66 against 1.42 (t from 1.0e-7 s to 2.9e-7 s). Before fresh necks limited
+    // the Newton update, the first step was refused down to 3.6e-21 s and 21 steps reached
+    // 6e-13 s.
+    assert!(
+        u21 / u1 > free / 1.25 && u21 / u1 < free * 1.25,
+        "the neck grew {} times, not as u^3 ~ t ({free})",
+        u21 / u1
+    );
+    assert!(t21 > 1e-7, "21 steps reached t = {t21:e} s");
+}
+
+/// A sphere that no contact holds across the neck it closes: B and C of the vee creep shut
+/// within steps of at most `1e-9` s, and B can swing about A (a chain of two necks is floppy
+/// across them), so along the fresh B-C neck only the drag holds it. That neck starts at its
+/// touch carrying the driving force `-F_s(0)` with a tangent of 0 (its viscosity vanishes with
+/// the neck), and its force reaches 0 within an overlap that shrinks with the step (where the
+/// neck's relaxation time `eta/k_n` reaches the step): the Newton update, set by the drag alone
+/// (`F_s(0)/(c_d/dt)`, metres), is limited to where that force reaches 0
+/// (`docs/network.md`, *Fresh necks in the Newton update*). Without the limit each try that
+/// closed the pair was refused and the step shrank to let it creep: closed at step 14, 28
+/// refused tries in 20 steps, the neck at `1.5e-14` m after them (with the limit: step 7, 3
+/// refused, `2.1e-11` m).
+#[test]
+fn a_fresh_neck_on_a_floppy_sphere_closes_within_a_step() {
+    let u0 = start_overlap(R, R);
+    let mut net = {
+        let mut net = vee(1e-4 * u0);
+        let mut params = net.params().clone();
+        params.initial_step = Some(1e-9);
+        params.max_step = Some(1e-9);
+        let p = net.particles().clone();
+        net = NetworkSolver::new(sintering(), wall_law(), p, Domain::unbounded(), vec![], params).unwrap();
+        net
+    };
+    let mut refused = 0u64;
+    let mut closed_at = None;
+    for s in 0..20 {
+        net.step().unwrap();
+        refused += u64::from(net.report().rejected);
+        if closed_at.is_none() && overlap_of(&net, 1, 2) > 0.0 {
+            closed_at = Some(s);
+        }
+    }
+    let u_bc = overlap_of(&net, 1, 2);
+    println!(
+        "B-C closed at step {closed_at:?}; overlap {u_bc:e} m after 20 steps, t = {:e} s, {refused} refused",
+        net.time()
+    );
+    assert!(
+        closed_at.is_some_and(|s| s <= 8),
+        "B-C closed at step {closed_at:?}"
+    );
+    assert!(refused <= 5, "{refused} refused tries in 20 steps");
+    // The neck grew from its touch (measured: 2.1e-11 m; 1.5e-14 m without the limit).
+    assert!(u_bc > 1e-12, "B-C overlap {u_bc:e} m");
 }

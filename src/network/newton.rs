@@ -3,6 +3,7 @@
 
 use super::assembly::{self, Contact, ContactSet, Linear, Loads, Operator, Partner, Vector};
 use super::{NetworkError, NetworkSolver, linear, par, regularise};
+use crate::geometry::Kinematics;
 use crate::law::{ContactModel, Step};
 use crate::neighbour::Domain;
 use crate::solver::WallMotion;
@@ -25,7 +26,12 @@ pub(super) struct Solution {
 }
 
 /// How many times the line search of [`NetworkSolver::solve`] halves an update before it
-/// refuses the step.
+/// refuses the step, if by then the update moves no overlap by more than the round-off of the
+/// positions (it halves on until it does): from the update limit of a tenth of the smallest
+/// radius, 12 halvings stop at `2.4e-10` m for spheres of 10 um, above the overlap within which
+/// a fresh neck's force rises through 0 in short steps, and the line search then refused
+/// every step across such a neck (measured on the pressed 10k packing's free sintering, which
+/// stalled so at 1.27e-3 s).
 const LINE_SEARCH_HALVINGS: u32 = 12;
 
 /// How far out of balance, over the Newton tolerance (or the two half steps' residual if
@@ -650,6 +656,10 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 return Err(("the linear solve gave a non-finite update", newton, linear_its));
             }
             let mut alpha = if du > 0.1 * r_min { 0.1 * r_min / du } else { 1.0 };
+            // A fresh neck pulled shut: no further than where its force first reaches 0.
+            if let Some(a) = self.neck_limit(&ctx, &lin, &dz, alpha) {
+                alpha = a;
+            }
             // A contact apart would close along the update: go as far as the first touch and
             // hand the contacts touching there back, to be added to the set.
             if let Some((first, closing)) = first_touch(apart, &z, &dz, alpha, &set, floor) {
@@ -706,7 +716,9 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                     balance = trial;
                     break;
                 }
-                if halvings >= LINE_SEARCH_HALVINGS {
+                // Past the halvings, on while the update still moves an overlap by more than
+                // the round-off of the positions.
+                if halvings >= LINE_SEARCH_HALVINGS && alpha * du <= ctx.position_roundoff {
                     return Err((
                         "the line search found no update that lowers the residual",
                         newton,
@@ -715,6 +727,103 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
                 }
                 halvings += 1;
                 alpha *= 0.5;
+            }
+        }
+    }
+
+    /// The longest fraction of the update `dz` (at most `alpha`) that takes no contact in
+    /// tension at `z` (`lin` its evaluation there) past the overlap at which its force
+    /// reaches 0, for the contacts whose linearisation does not see that point: the update
+    /// grows their overlap by more than the overlap itself and their tangent predicts that
+    /// they stay in tension at `alpha`, yet the law's force at the end of the update is not
+    /// tension (`None`: no such contact).
+    ///
+    /// A sintering neck at its touch is such a contact: its force is the driving force
+    /// `-F_s(0)` wherever its relaxation time `eta/k_n` (`eta ~ a^4`) is far below the step, and
+    /// its tangent about 0 (the driving force's slope `dF_s/du ~ 1/a` is negative and cut at
+    /// 0), while its force rises steeply through 0 at the overlap where that relaxation time
+    /// reaches the step (measured on the pressed 10k packing at `dt = 9.1e-8` s: `-1.863e-4` N
+    /// at `1e-17` m, `+2.0e-6` N at `2.4e-10` m). On a sphere that no other contact holds along
+    /// that neck's normal the Newton update is set by the drag alone, `F_s(0)/(c_d/dt)`
+    /// (there: 14.7 m), and the update limit of a tenth of the smallest radius moves the
+    /// sphere into other contacts long before the neck's own balance is found
+    /// (`docs/network.md`, *Fresh necks in the Newton update*).
+    ///
+    /// The overlap where the force reaches 0 is found along the contact's own coordinate
+    /// (`u + a g . dz` to first order, the rate from the step's start as in the evaluation),
+    /// by bisection on its logarithm to 1 %; the update stops just past it.
+    fn neck_limit(
+        &self,
+        ctx: &BalanceContext<'_, L, W>,
+        lin: &[Linear],
+        dz: &Vector,
+        alpha: f64,
+    ) -> Option<f64> {
+        let set = ctx.set;
+        let mut limit: Option<f64> = None;
+        for (c, l) in set.contacts.iter().zip(lin) {
+            let s = c.gradient_dot(l, dz, set);
+            let du = alpha * s;
+            let f = l.force.total;
+            if !(f < 0.0 && s > 0.0 && du > l.overlap.max(0.0) && f + l.tangent * du < 0.0) {
+                continue;
+            }
+            let end = l.overlap + du;
+            if self.force_at(ctx, c, end) < 0.0 {
+                continue;
+            }
+            // F(lo) < 0 <= F(hi).
+            let (mut lo, mut hi) = (l.overlap, end);
+            for _ in 0..64 {
+                if hi <= 1.01 * lo {
+                    break;
+                }
+                let mid = if lo > 0.0 {
+                    (lo * hi).sqrt()
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if self.force_at(ctx, c, mid) < 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let a = (hi - l.overlap) / s;
+            limit = Some(limit.map_or(a, |m: f64| m.min(a)));
+        }
+        limit
+    }
+
+    /// The force of contact `c` (N) at the end-of-step overlap `u` (m), its rate from the
+    /// step's start, from its state at the step's start (as [`assembly::evaluate`]).
+    fn force_at(&self, ctx: &BalanceContext<'_, L, W>, c: &Contact, u: f64) -> f64 {
+        let step = ctx.step;
+        let rate = (u - c.u0.max(0.0)) / step.dt();
+        match c.partner {
+            Partner::Particle { pair, .. } => {
+                let kin = Kinematics::new(u, rate, c.r_i, c.r_j, c.m_i, c.m_j);
+                let mut s = if c.closing {
+                    c.touching_state(ctx.law, step)
+                } else {
+                    self.states[pair as usize]
+                };
+                ctx.law.evaluate(&kin, &mut s, step).total
+            }
+            Partner::Wall { wall, .. } => {
+                let kin = Kinematics {
+                    overlap: u,
+                    normal_velocity: rate,
+                    effective_radius: c.r_i,
+                    effective_mass: c.m_i,
+                    min_radius: c.r_i,
+                };
+                let mut s = if c.closing {
+                    c.touching_state(ctx.wall_law, step)
+                } else {
+                    self.wall_states[wall as usize][c.i as usize]
+                };
+                ctx.wall_law.evaluate(&kin, &mut s, step).total
             }
         }
     }
