@@ -537,9 +537,11 @@ impl<L: ContactModel, W: ContactModel> NetworkSolver<L, W> {
     /// tangents at the start).
     ///
     /// Each update is the Newton direction `A dz = G`, limited so that no overlap changes by
-    /// more than a tenth of the smallest radius, then shortened by a backtracking line search
-    /// on the squared residual `|G|^2` (halved until it decreases by at least
-    /// `1e-4 alpha |G|^2`, at most [`LINE_SEARCH_HALVINGS`] times): a contact that opens or
+    /// more than a tenth of the smallest radius and no fresh neck goes past the overlap where
+    /// its force reaches 0 ([`neck_limit`](Self::neck_limit)), then shortened by a backtracking
+    /// line search on the squared residual `|G|^2` (halved until it decreases by at least
+    /// `1e-4 alpha |G|^2`, [`LINE_SEARCH_HALVINGS`] times and on while the update moves an
+    /// overlap by more than the round-off of the positions): a contact that opens or
     /// closes, or a law's clip, makes the balance only piecewise smooth, and a full Newton step
     /// across such a kink can cycle (measured on the hot-pressing hand-over: a period-4 cycle
     /// of contacts opening and closing). A direction along which no shortening lowers
