@@ -443,6 +443,24 @@ fn fingerprint<L: ContactModel>(s: &Solver<L>) -> Fingerprint {
     }
 }
 
+/// The packing of the thread-count tests: 4913 spheres of radius `r = 1e-3` m on a jittered
+/// simple-cubic lattice 0.5 % closer than touching in a periodic box, random velocities of up
+/// to 0.5 m/s so that the list is rebuilt during a run. Returns `r`, the particles, the box.
+#[cfg(feature = "parallel")]
+fn moving_packing() -> (f64, Particles, Domain) {
+    let (r, rho) = (1e-3, 2500.0);
+    let n = [17, 17, 17];
+    let spacing = 0.995 * 2.0 * r;
+    let x = simple_cubic(n, spacing, 0.01 * r, 11);
+    let mut rng = sinterdem::reference::SplitMix64::new(5);
+    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
+    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
+    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
+    let radii = vec![r; x.len()];
+    let particles = Particles::new(x, v, radii, rho, 1.0).unwrap();
+    (r, particles, domain)
+}
+
 /// 4913 spheres on a jittered simple-cubic lattice 0.5 % closer than touching in a periodic
 /// box (14739 listed pairs; five blocks of `CHUNK` = 1024 particles, so that many pairs cross
 /// from one block to the next), random velocities of up to
@@ -455,15 +473,7 @@ fn fingerprint<L: ContactModel>(s: &Solver<L>) -> Fingerprint {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     use sinterdem::solver::CHUNK;
-    let (r, rho) = (1e-3, 2500.0);
-    let n = [17, 17, 17];
-    let spacing = 0.995 * 2.0 * r;
-    let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = sinterdem::reference::SplitMix64::new(5);
-    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
-    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
-    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
-    let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
+    let (r, particles, domain) = moving_packing();
     let steps = 60;
 
     let compaction = |threads: usize| {
@@ -519,9 +529,9 @@ fn results_do_not_depend_on_the_thread_count() {
 
     let (one, pairs) = compaction(1);
     assert!(
-        x.len() > 3 * CHUNK,
+        particles.len() > 3 * CHUNK,
         "{} particles: want more than three blocks",
-        x.len()
+        particles.len()
     );
     assert!(
         one.builds >= 2,
@@ -564,8 +574,8 @@ fn results_do_not_depend_on_the_thread_count() {
     println!(
         "thread count: {} particles ({} blocks of {CHUNK}), {} pairs, 1/2/3 threads \
          bit-identical",
-        x.len(),
-        x.len().div_ceil(CHUNK),
+        particles.len(),
+        particles.len().div_ceil(CHUNK),
         pairs
     );
 }
@@ -579,15 +589,7 @@ fn results_do_not_depend_on_the_thread_count() {
 #[cfg(feature = "parallel")]
 #[test]
 fn a_run_without_the_books_follows_the_same_bits() {
-    let (r, rho) = (1e-3, 2500.0);
-    let n = [17, 17, 17];
-    let spacing = 0.995 * 2.0 * r;
-    let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = sinterdem::reference::SplitMix64::new(5);
-    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
-    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
-    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
-    let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
+    let (r, particles, domain) = moving_packing();
     fn run<L: ContactModel>(
         law: L,
         p: SolverParams,
@@ -693,15 +695,7 @@ fn a_run_without_the_books_follows_the_same_bits() {
 #[cfg(feature = "parallel")]
 #[test]
 fn run_steps_fuses_the_kicks_and_keeps_the_bits() {
-    let (r, rho) = (1e-3, 2500.0);
-    let n = [17, 17, 17];
-    let spacing = 0.995 * 2.0 * r;
-    let x = simple_cubic(n, spacing, 0.01 * r, 11);
-    let mut rng = sinterdem::reference::SplitMix64::new(5);
-    let v: Vec<DVec3> = x.iter().map(|_| rng.vector() * 0.5).collect();
-    let side = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64) * spacing;
-    let domain = Domain::periodic_box(DVec3::ZERO, side).unwrap();
-    let particles = Particles::new(x.clone(), v, vec![r; x.len()], rho, 1.0).unwrap();
+    let (r, particles, domain) = moving_packing();
     let dt = 5e-6;
     let steps = 60;
     fn both<L: ContactModel + Clone>(
