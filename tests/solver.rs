@@ -443,6 +443,26 @@ fn fingerprint<L: ContactModel>(s: &Solver<L>) -> Fingerprint {
     }
 }
 
+/// The Kelvin-Voigt-to-sintering blend of the thread-count tests: clipped Kelvin-Voigt at
+/// `k_n = 1e4` N/m and damping ratio 0.3 into the sintering law at `time_scale = 1e12`, over a
+/// time ramp from `10 dt` to `30 dt`.
+#[cfg(feature = "parallel")]
+fn fast_blend(dt: f64) -> Blend<KelvinVoigt, Sintering> {
+    Blend::new(
+        kv(1e4, Damping::Ratio(0.3)),
+        Sintering::new(SinteringParams {
+            time_scale: 1e12,
+            ..SinteringParams::default()
+        })
+        .unwrap(),
+        Ramp::Time {
+            start: 10.0 * dt,
+            duration: 20.0 * dt,
+        },
+    )
+    .unwrap()
+}
+
 /// The packing of the thread-count tests: 4913 spheres of radius `r = 1e-3` m on a jittered
 /// simple-cubic lattice 0.5 % closer than touching in a periodic box, random velocities of up
 /// to 0.5 m/s so that the list is rebuilt during a run. Returns `r`, the particles, the box.
@@ -505,19 +525,7 @@ fn results_do_not_depend_on_the_thread_count() {
             let dt = 5e-6;
             let mut p = params(Integrator::PredictedVerlet, dt, 0.1 * r);
             p.temperature = Schedule::temperature(1673.0).unwrap();
-            let law = Blend::new(
-                kv(1e4, Damping::Ratio(0.3)),
-                Sintering::new(SinteringParams {
-                    time_scale: 1e12,
-                    ..SinteringParams::default()
-                })
-                .unwrap(),
-                Ramp::Time {
-                    start: 10.0 * dt,
-                    duration: 20.0 * dt,
-                },
-            )
-            .unwrap();
+            let law = fast_blend(dt);
             let mut s = Solver::new(law, particles.clone(), domain, Vec::new(), p).unwrap();
             for _ in 0..steps {
                 s.step().unwrap();
@@ -638,19 +646,7 @@ fn a_run_without_the_books_follows_the_same_bits() {
     let dt = 5e-6;
     let mut hot = params(Integrator::PredictedVerlet, dt, 0.1 * r);
     hot.temperature = Schedule::temperature(1673.0).unwrap();
-    let blend = Blend::new(
-        kv(1e4, Damping::Ratio(0.3)),
-        Sintering::new(SinteringParams {
-            time_scale: 1e12,
-            ..SinteringParams::default()
-        })
-        .unwrap(),
-        Ramp::Time {
-            start: 10.0 * dt,
-            duration: 20.0 * dt,
-        },
-    )
-    .unwrap();
+    let blend = fast_blend(dt);
     let without = |mut p: SolverParams| {
         p.energy_books = false;
         p.energy_drift_limit = None;
@@ -728,19 +724,7 @@ fn run_steps_fuses_the_kicks_and_keeps_the_bits() {
         p.temperature = Schedule::temperature(1673.0).unwrap();
         p
     };
-    let blend = Blend::new(
-        kv(1e4, Damping::Ratio(0.3)),
-        Sintering::new(SinteringParams {
-            time_scale: 1e12,
-            ..SinteringParams::default()
-        })
-        .unwrap(),
-        Ramp::Time {
-            start: 10.0 * dt,
-            duration: 20.0 * dt,
-        },
-    )
-    .unwrap();
+    let blend = fast_blend(dt);
     for threads in [1, 2] {
         for integrator in [Integrator::PredictedVerlet, Integrator::VelocityVerlet] {
             let law = kv(1e4, Damping::Ratio(0.3));

@@ -72,8 +72,10 @@ impl KickInputs<'_> {
 }
 
 /// Per-chunk results summed in chunk order, whatever the number of threads.
-fn sum_in_order(terms: &[(f64, f64)]) -> (f64, f64) {
-    terms.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y))
+fn sum_in_order(terms: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
+    terms
+        .into_iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y))
 }
 
 /// [`Integrator::begin_step`] over the arrays, chunk by chunk, each chunk first taking the
@@ -103,7 +105,7 @@ pub(crate) fn begin_step(
             terms
         })
         .collect();
-    sum_in_order(&terms)
+    sum_in_order(terms)
 }
 
 /// [`Integrator::end_step`] over the arrays, chunk by chunk, each chunk then taking the
@@ -128,7 +130,7 @@ pub(crate) fn end_step(
             books.terms(dt, r, (vf, v, f, m))
         })
         .collect();
-    sum_in_order(&terms)
+    sum_in_order(terms)
 }
 
 /// [`end_step`] of one step, then [`Integrator::begin_step`] of the next with the same step
@@ -164,9 +166,8 @@ pub(crate) fn end_and_begin_step(
             (terms, moved)
         })
         .collect();
-    let terms: Vec<(f64, f64)> = passes.iter().map(|p| p.0).collect();
     let moved = passes.iter().any(|p| p.1);
-    (sum_in_order(&terms), check.map(|_| moved))
+    (sum_in_order(passes.iter().map(|p| p.0)), check.map(|_| moved))
 }
 
 /// What a contact puts into the per-particle sums, as the force pass keeps it for a pair
